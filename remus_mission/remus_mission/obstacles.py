@@ -1,0 +1,77 @@
+"""Obstacles as point sets, the way the thesis builds them (Appendix A).
+
+A ``width x length`` obstacle at corner (north, east) is a grid of points 1 m apart: ``width``
+points towards north and ``length`` towards east (the appendix's ``owidth`` along X and
+``olgth`` along Y). A spec may instead list its points.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ['Obstacle', 'ObstacleSpec', 'compile_obstacles']
+
+
+@dataclass(frozen=True)
+class ObstacleSpec:
+    """An obstacle as written in a scenario: a ``width x length`` cluster at a corner, or points.
+
+    ``north``/``east`` [m] is the cluster's south-west corner (its first point); ``width`` and
+    ``length`` count points (1 m apart) along north and east; ``spacing`` [m] changes the pitch.
+    """
+
+    name: str = ''
+    north: float | None = None
+    east: float | None = None
+    width: int = 1
+    length: int = 1
+    spacing: float = 1.0
+    points: tuple[tuple[float, float], ...] = ()
+
+    def __post_init__(self) -> None:
+        has_corner = self.north is not None and self.east is not None
+        if has_corner == bool(self.points):
+            raise ValueError('an obstacle needs either north and east (a cluster) or points, not both')
+        if self.width < 1 or self.length < 1:
+            raise ValueError(f'width and length must be >= 1, got {self.width} x {self.length}')
+        if self.spacing <= 0.0:
+            raise ValueError(f'spacing must be > 0 m, got {self.spacing}')
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """A compiled obstacle: ``points`` shape (n, 2), NED [m]."""
+
+    name: str
+    points: npt.NDArray[np.float64]
+
+
+def cluster_points(spec: ObstacleSpec, layout: Literal['grid', 'appendix']) -> npt.NDArray[np.float64]:
+    """The points of a cluster in the appendix's order (length outer, width inner).
+
+    ``appendix`` keeps Appendix A's branch for ``width == 1``: it appends the corner point
+    ``length`` times instead of a column of points.
+    """
+    assert spec.north is not None and spec.east is not None
+    rows = []
+    for pp in range(spec.length):
+        if spec.width == 1 and layout == 'appendix':
+            rows.append((spec.north, spec.east))
+            continue
+        for q in range(spec.width):
+            rows.append((spec.north + q * spec.spacing, spec.east + pp * spec.spacing))
+    return np.array(rows, dtype=np.float64)
+
+
+def compile_obstacles(specs: Sequence[ObstacleSpec], layout: Literal['grid', 'appendix']
+                      ) -> tuple[Obstacle, ...]:
+    """Turn scenario specs into point sets; unnamed obstacles are called ``obstacle N`` (1-based)."""
+    out = []
+    for i, spec in enumerate(specs):
+        pts = (np.array(spec.points, dtype=np.float64).reshape(-1, 2) if spec.points
+               else cluster_points(spec, layout))
+        out.append(Obstacle(spec.name or f'obstacle {i + 1}', pts))
+    return tuple(out)

@@ -1,0 +1,107 @@
+"""The headless in-process runner: sonar, autopilot and dynamics in one loop, no ROS.
+
+Each step follows Appendix A's order, and the ROS lockstep mode follows the same order, so both
+give the same trajectory:
+
+1. the sonar pings at state x_i (when a ping is due),
+2. the autopilot answers x_i with rudder delta_i (and decides any waypoint switch),
+3. the dynamics integrate x_i under delta_i for dt to x_{i+1}.
+
+The run stops at the step where the last waypoint is reached (that step is the last row of the
+log) or when ``duration`` has elapsed.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from remus_autopilot.autopilot import Autopilot, build_autopilot, initial_state, step
+from remus_dynamics.integrators import Integrator, integrator
+from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
+from remus_sonar.sonar import Contacts, Sonar, ping
+
+from .scenario import Scenario
+
+__all__ = ['COLUMNS', 'RunLog', 'Simulation', 'compile_scenario', 'initial_vehicle_state', 'run']
+
+COLUMNS = ('t', 'north', 'east', 'psi', 'v', 'r', 'rudder', 'psi_oa', 'waypoint',
+           'cte', 'heading_error', 'in_window')
+"""Log columns: SI units and radians; ``waypoint`` is the 0-based waypoint being steered for."""
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A scenario compiled for running: model, integrator, sonar and autopilot."""
+
+    scenario: Scenario
+    model: LinearSteering
+    step_dynamics: Integrator
+    current: Current
+    sonar: Sonar
+    autopilot: Autopilot
+    dt: float
+    steps: int
+    sonar_reach: float
+
+
+class RunLog(NamedTuple):
+    """One run: ``data`` has one row per step (shape (n, len(COLUMNS))) and the outcome."""
+
+    data: npt.NDArray[np.float64]
+    completed: bool
+    reached: tuple[tuple[int, float], ...]
+
+    def column(self, name: str) -> npt.NDArray[np.float64]:
+        """One column of :attr:`data` by name (see :data:`COLUMNS`)."""
+        return self.data[:, COLUMNS.index(name)]
+
+
+def initial_vehicle_state(s: Scenario) -> VehicleState:
+    """The scenario's start pose as a :class:`VehicleState`."""
+    return VehicleState(s.start.north, s.start.east, s.psi0, s.start.v, s.start.r)
+
+
+def compile_scenario(s: Scenario) -> Simulation:
+    """Build every core object a run of ``s`` needs, once."""
+    ap = build_autopilot(s.autopilot, s.vehicle, (s.start.north, s.start.east),
+                         [(w.north, w.east) for w in s.waypoints],
+                         [w.watch_radius for w in s.waypoints])
+    sonar = Sonar.from_params(s.sonar, s.points)
+    reach = min(sonar.max_range, ap.avoidance.relevance_range)
+    return Simulation(s, linear_steering(s.vehicle),
+                      integrator(s.dynamics.integrator, s.dynamics.substeps),
+                      Current(s.current.north, s.current.east), sonar, ap, s.dt,
+                      int(math.floor(s.duration / s.dt + 1e-9)), reach)
+
+
+def run(sim: Simulation) -> RunLog:
+    """Run ``sim`` to its last waypoint or its duration and return the log.
+
+    Contacts beyond the avoidance law's relevance range carry zero weight, so the sonar is asked
+    only for those within it; the law's output is unchanged and the loop stays cheap.
+    """
+    x = initial_vehicle_state(sim.scenario)
+    memory = None
+    state = initial_state()
+    contacts = Contacts.empty()
+    next_ping = 0.0
+    rows: list[tuple[float, ...]] = []
+    reached: list[tuple[int, float]] = []
+    for i in range(sim.steps + 1):
+        t = i * sim.dt
+        if t >= next_ping:
+            contacts = ping(sim.sonar, x.north, x.east, x.psi, sim.sonar_reach)
+            next_ping = t + sim.sonar.ping_period
+        cmd, state = step(sim.autopilot, x, state, contacts.range, contacts.bearing)
+        rows.append((t, x.north, x.east, x.psi, x.v, x.r, cmd.rudder, cmd.psi_oa, cmd.waypoint,
+                     cmd.cte, cmd.heading_error, cmd.in_window))
+        if cmd.reached:
+            reached.append((cmd.waypoint, t))
+        if state.complete or i == sim.steps:
+            break
+        x, memory = sim.step_dynamics(x, memory, cmd.rudder, sim.dt, sim.model, sim.current)
+    return RunLog(np.array(rows, dtype=np.float64), state.complete, tuple(reached))

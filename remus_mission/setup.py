@@ -1,0 +1,29 @@
+"""ament_python package remus_mission; also installs with plain pip."""
+from setuptools import find_packages, setup
+
+package_name = 'remus_mission'
+
+setup(
+    name=package_name,
+    version='0.1.0',
+    packages=find_packages(exclude=['test']),
+    data_files=[
+        ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
+        ('share/' + package_name, ['package.xml']),
+    ],
+    package_data={'remus_mission': ['data/*.yaml', 'scenarios/*.yaml']},
+    install_requires=['numpy', 'pyyaml', 'mcap', 'remus_msgs_py', 'remus_dynamics', 'remus_sonar', 'remus_autopilot'],
+    python_requires='>=3.10',
+    zip_safe=True,
+    maintainer='remus-sim developers',
+    maintainer_email='dev@remus-sim.invalid',
+    description='Scenarios, the in-process runner, the mission node, recorder, replay and the remus-sim command line.',
+    license='Apache-2.0',
+    entry_points={
+        'console_scripts': [
+            'remus-sim = remus_mission.cli:main',
+            'remus-mission = remus_mission.node:main',
+            'remus-recorder = remus_mission.recorder_node:main',
+        ],
+    },
+)

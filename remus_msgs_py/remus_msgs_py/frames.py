@@ -1,0 +1,91 @@
+"""The one place where the thesis's NED/FRD frames meet REP-103/REP-105 ENU/FLU messages.
+
+Inside remus-sim every quantity is in the thesis's frames (Chapter II, Figure 2):
+
+* world: NED, ``north`` (the thesis's X), ``east`` (Y), heading ``psi`` measured from north
+  towards east (clockwise seen from above), radians;
+* body: FRD, surge ``u`` forward, sway ``v`` to starboard, yaw rate ``r`` positive turning to
+  starboard.
+
+Every ROS message uses REP-103/REP-105: the ``map`` frame is ENU (x east, y north, z up) and
+``base_link`` is FLU (x forward, y left, z up). These functions are the only conversions; they
+work on floats and on numpy arrays alike.
+"""
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    'Quaternion', 'body_frd_to_flu', 'enu_to_ned', 'enu_yaw_to_psi', 'ned_to_enu',
+    'psi_to_enu_yaw', 'quaternion_from_enu_yaw', 'enu_yaw_from_quaternion', 'wrap_to_pi',
+]
+
+ArrayOrFloat = float | npt.NDArray[np.float64]
+
+
+class Quaternion(NamedTuple):
+    """A rotation as (x, y, z, w), the geometry_msgs order."""
+
+    x: float
+    y: float
+    z: float
+    w: float
+
+
+def ned_to_enu(north: ArrayOrFloat, east: ArrayOrFloat) -> tuple[ArrayOrFloat, ArrayOrFloat]:
+    """Map a horizontal NED position [m] to ENU ``(x, y)`` [m]: x = east, y = north."""
+    return east, north
+
+
+def enu_to_ned(x: ArrayOrFloat, y: ArrayOrFloat) -> tuple[ArrayOrFloat, ArrayOrFloat]:
+    """Map an ENU ``(x, y)`` position [m] back to NED ``(north, east)`` [m]."""
+    return y, x
+
+
+def psi_to_enu_yaw(psi: ArrayOrFloat) -> ArrayOrFloat:
+    """Heading ``psi`` (from north, clockwise) [rad] to ENU yaw (from east, counter-clockwise).
+
+    The result is wrapped to (-pi, pi].
+    """
+    return wrap_to_pi(math.pi / 2 - psi)
+
+
+def enu_yaw_to_psi(yaw: ArrayOrFloat) -> ArrayOrFloat:
+    """ENU yaw [rad] back to NED heading ``psi`` in (-pi, pi]."""
+    return wrap_to_pi(math.pi / 2 - yaw)
+
+
+def body_frd_to_flu(u: ArrayOrFloat, v: ArrayOrFloat, r: ArrayOrFloat
+                    ) -> tuple[ArrayOrFloat, ArrayOrFloat, ArrayOrFloat]:
+    """Body velocities FRD ``(u, v, r)`` to FLU ``(linear.x, linear.y, angular.z)``.
+
+    Sway to starboard becomes negative ``linear.y``; a starboard turn becomes negative ``angular.z``.
+    The map is its own inverse.
+    """
+    return u, -v, -r
+
+
+def quaternion_from_enu_yaw(yaw: float) -> Quaternion:
+    """Rotation about ENU z by ``yaw`` [rad] (the vehicle is level in the planar model)."""
+    half = 0.5 * yaw
+    return Quaternion(0.0, 0.0, math.sin(half), math.cos(half))
+
+
+def enu_yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """ENU yaw [rad] of a quaternion; pitch and roll are ignored (assumed zero)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def wrap_to_pi(angle: ArrayOrFloat) -> ArrayOrFloat:
+    """Wrap an angle [rad] to (-pi, pi]."""
+    if isinstance(angle, np.ndarray):
+        wrapped = np.mod(angle + np.pi, 2.0 * np.pi) - np.pi
+        return np.where(wrapped == -np.pi, np.pi, wrapped)
+    wrapped_f = math.fmod(angle + math.pi, 2.0 * math.pi)
+    if wrapped_f <= 0.0:
+        wrapped_f += 2.0 * math.pi
+    return wrapped_f - math.pi

@@ -1,0 +1,148 @@
+"""The 2-D forward-look sonar of Chapter IV.B as a pure, vectorised function.
+
+A ping sees every obstacle point inside the scan (cookie-cutter: probability of detection one
+inside, zero outside) and reports each as a contact with a range and a bearing relative to the
+bow. Bearings follow the thesis: radians, positive to starboard (clockwise seen from above).
+
+Obstacles are a point set, shape (n, 2) of NED ``[north, east]`` in metres: the thesis models
+a w x l obstacle as points 1 m apart. One ping over 100 000 points costs a few vectorised numpy
+passes; the arctangent is only taken for the points already known to be in range.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from typing import Any, Mapping, NamedTuple
+
+import numpy as np
+import numpy.typing as npt
+
+from remus_msgs_py.params import build, load_yaml, merge
+
+__all__ = ['Contacts', 'Sonar', 'SonarParams', 'default_sonar_data', 'load_sonar', 'ping',
+           'sonar_from_mapping']
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class SonarParams:
+    """Sonar settings as written in YAML (degrees at this edge only)."""
+
+    max_range: float
+    field_of_view_deg: float
+    bearing_resolution_deg: float = 0.0
+    range_resolution: float = 0.0
+    apply_field_of_view: bool = True
+    wrap_bearing: bool = True
+    ping_period: float = 0.0
+
+    def __post_init__(self) -> None:
+        if self.max_range <= 0.0:
+            raise ValueError(f'max_range must be > 0 m, got {self.max_range}')
+        if not 0.0 < self.field_of_view_deg <= 360.0:
+            raise ValueError(f'field_of_view_deg must be in (0, 360], got {self.field_of_view_deg}')
+        for name in ('bearing_resolution_deg', 'range_resolution', 'ping_period'):
+            if getattr(self, name) < 0.0:
+                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
+
+
+class Contacts(NamedTuple):
+    """The returns of one ping, in obstacle-point order.
+
+    ``range`` [m] and ``bearing`` [rad, positive to starboard] have shape (k,); ``point`` holds
+    the index of each contact's obstacle point (shape (k,), int).
+    """
+
+    range: FloatArray
+    bearing: FloatArray
+    point: npt.NDArray[np.intp]
+
+    @staticmethod
+    def empty() -> 'Contacts':
+        """A ping that saw nothing."""
+        return Contacts(np.empty(0), np.empty(0), np.empty(0, dtype=np.intp))
+
+    def __len__(self) -> int:  # type: ignore[override]
+        return int(self.range.shape[0])
+
+
+@dataclass(frozen=True)
+class Sonar:
+    """Sonar settings in SI radians plus the obstacle points it can see."""
+
+    max_range: float
+    half_fov: float
+    bearing_resolution: float
+    range_resolution: float
+    apply_field_of_view: bool
+    wrap_bearing: bool
+    ping_period: float
+    north: FloatArray
+    east: FloatArray
+
+    @staticmethod
+    def from_params(params: SonarParams, points: FloatArray) -> 'Sonar':
+        """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m])."""
+        pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        return Sonar(params.max_range, math.radians(params.field_of_view_deg) / 2.0,
+                     math.radians(params.bearing_resolution_deg), params.range_resolution,
+                     params.apply_field_of_view, params.wrap_bearing, params.ping_period,
+                     np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]))
+
+
+def ping(sonar: Sonar, north: float, east: float, psi: float,
+         max_range: float | None = None) -> Contacts:
+    """Detect the obstacle points seen from ``(north, east)`` [m] at heading ``psi`` [rad].
+
+    ``max_range`` [m] optionally narrows the scan further (a consumer that ignores contacts
+    beyond some range asks for less work); it never widens it.
+    """
+    reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
+    d_north = sonar.north - north
+    d_east = sonar.east - east
+    dist2 = d_north * d_north + d_east * d_east
+    idx = np.flatnonzero(dist2 <= reach * reach)
+    if idx.size == 0:
+        return Contacts.empty()
+    rng = np.sqrt(dist2[idx])
+    brg = np.arctan2(d_east[idx], d_north[idx]) - psi  # Appendix A: atan2(..) - psi
+    if sonar.wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    if sonar.apply_field_of_view:
+        keep = np.abs(brg) <= sonar.half_fov
+        idx, rng, brg = idx[keep], rng[keep], brg[keep]
+    if sonar.range_resolution > 0.0:
+        rng = _quantise(rng, sonar.range_resolution)
+    if sonar.bearing_resolution > 0.0:
+        brg = _quantise(brg, sonar.bearing_resolution)
+    return Contacts(rng, brg, idx)
+
+
+def _quantise(values: FloatArray, step: float) -> FloatArray:
+    """Round to the nearest multiple of ``step`` (halves away from zero, as a display would)."""
+    scaled = values / step
+    return np.copysign(np.floor(np.abs(scaled) + 0.5), scaled) * step
+
+
+def default_sonar_data() -> dict[str, Any]:
+    """The shipped sonar defaults (``data/sonar.yaml``) as a mapping."""
+    ref = resources.files('remus_sonar').joinpath('data', 'sonar.yaml')
+    with resources.as_file(ref) as path:
+        return load_yaml(path)
+
+
+def sonar_from_mapping(data: Mapping[str, Any], source: str,
+                       overrides: Mapping[str, Any] | None = None) -> SonarParams:
+    """Build :class:`SonarParams` from ``data`` updated by ``overrides``; errors name ``source``."""
+    return build(SonarParams, merge(data, overrides or {}), source)
+
+
+def load_sonar(path: Path | str | None = None,
+               overrides: Mapping[str, Any] | None = None) -> SonarParams:
+    """Load sonar settings from ``path`` (the shipped defaults when None)."""
+    if path is None:
+        return sonar_from_mapping(default_sonar_data(), 'sonar.yaml', overrides)
+    return sonar_from_mapping(load_yaml(path), str(path), overrides)
