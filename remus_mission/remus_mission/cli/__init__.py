@@ -1,0 +1,62 @@
+"""``remus-sim``: one argparse command with a subcommand per module.
+
+Each subcommand module has ``HELP`` (one line), ``add_arguments(parser)`` and
+``main(args) -> int``; the functions it calls live in importable modules, so everything a
+subcommand does can be done from Python too. Errors a user can fix are printed as one line
+``remus-sim <cmd>: error: ...`` with exit code 2; nothing is overwritten without ``--force``.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from typing import Sequence
+
+from remus_msgs_py.params import ConfigError
+
+__all__ = ['SUBCOMMANDS', 'UsageError', 'main']
+
+SUBCOMMANDS = ('local', 'scenarios', 'run', 'metrics', 'plot', 'compare', 'batch',
+               'record', 'replay', 'info', 'bag')
+"""Subcommand module names under :mod:`remus_mission.cli`; missing modules are skipped."""
+
+
+class UsageError(Exception):
+    """A command-line input a user can fix; printed as one line, exit code 2."""
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The full ``remus-sim`` parser with every available subcommand."""
+    parser = argparse.ArgumentParser(
+        prog='remus-sim',
+        description='REMUS 100 obstacle-avoidance simulation (Fodrea 2002) in-process and as ROS 2 nodes.')
+    sub = parser.add_subparsers(dest='command', metavar='COMMAND', required=True)
+    for name in SUBCOMMANDS:
+        try:
+            module = importlib.import_module(f'{__name__}.{name}')
+        except ModuleNotFoundError as exc:
+            if exc.name != f'{__name__}.{name}':
+                raise
+            continue
+        p = sub.add_parser(name, help=module.HELP, description=module.HELP)
+        module.add_arguments(p)
+        p.set_defaults(_main=module.main)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``remus-sim`` console script."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args._main(args))
+    except (ConfigError, UsageError) as exc:
+        print(f'remus-sim {args.command}: error: {exc}', file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f'remus-sim {args.command}: interrupted', file=sys.stderr)
+        return 130
+
+
+if __name__ == '__main__':
+    sys.exit(main())

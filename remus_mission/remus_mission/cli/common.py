@@ -1,0 +1,57 @@
+"""Arguments and helpers shared by the subcommands that take a scenario."""
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from ..scenario import Scenario, find_scenario, load_scenario
+
+__all__ = ['add_scenario_arguments', 'check_writable', 'scenario_from_args']
+
+
+def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
+    """``SCENARIO``, ``--mode`` and ``--set`` for every subcommand that runs a scenario."""
+    parser.add_argument('scenario', nargs='?', default=None, metavar='SCENARIO',
+                        help='built-in scenario name or YAML file (default: appendix_a, the Appendix A mission)')
+    parser.add_argument('--mode', choices=('thesis', 'corrected'), default=None,
+                        help="'thesis' reproduces Appendix A quirks included; 'corrected' fixes them "
+                             "(default: the scenario's own mode, corrected if it names none)")
+    parser.add_argument('--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE',
+                        help='override one scenario field, e.g. --set autopilot.guidance.look_ahead=12 '
+                             '(VALUE is YAML; repeatable)')
+
+
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+    """``a.b.c=VALUE`` strings to a nested mapping; VALUE is parsed as YAML."""
+    out: dict[str, Any] = {}
+    for item in items:
+        key, sep, raw = item.partition('=')
+        if not sep or not key:
+            from . import UsageError
+            raise UsageError(f'--set expects KEY=VALUE, got {item!r}')
+        node = out
+        parts = key.split('.')
+        for part in parts[:-1]:
+            node = node.setdefault(part, {})
+        node[parts[-1]] = yaml.safe_load(raw)
+    return out
+
+
+def scenario_from_args(args: argparse.Namespace) -> Scenario:
+    """Resolve the scenario named on the command line with ``--mode`` and ``--set``."""
+    overrides = parse_overrides(args.overrides)
+    if args.mode is not None:
+        overrides['mode'] = args.mode
+    return load_scenario(find_scenario(args.scenario), overrides)
+
+
+def check_writable(path: Path, force: bool) -> None:
+    """Refuse to overwrite ``path`` unless ``force``; the folder must exist."""
+    from . import UsageError
+    if path.exists() and not force:
+        raise UsageError(f'{path} exists (use --force to overwrite)')
+    if not path.parent.exists():
+        raise UsageError(f'{path.parent} does not exist')

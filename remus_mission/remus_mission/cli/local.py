@@ -1,0 +1,35 @@
+"""``remus-sim local``: run a scenario in-process (no ROS) and print its summary."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..results import format_summary, json_ready, summarize, write_csv
+from ..runner import compile_scenario, run
+from .common import add_scenario_arguments, check_writable, scenario_from_args
+
+HELP = 'run a scenario in-process (no ROS processes) and print its summary'
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser)
+    parser.add_argument('--out', type=Path, metavar='FILE.csv', help='write the time series as CSV')
+    parser.add_argument('--json', action='store_true', help='print the summary as one JSON object')
+    parser.add_argument('--force', action='store_true', help='overwrite --out if it exists')
+
+
+def main(args: argparse.Namespace) -> int:
+    scenario = scenario_from_args(args)
+    if args.out is not None:
+        check_writable(args.out, args.force)
+    log = run(compile_scenario(scenario))
+    if args.out is not None:
+        write_csv(args.out, log.data)
+    metrics = summarize(scenario, log)
+    if args.json:
+        doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json()}
+        print(json.dumps(json_ready(doc)))
+    else:
+        print(format_summary(scenario, metrics))
+    return 0 if log.completed and not metrics.collision else 1

@@ -1,0 +1,179 @@
+"""Run metrics: what an engineer checks after a run, computed from the logged trajectory.
+
+Everything here works on plain arrays (a run log from the in-process runner, a CSV or a bag),
+so the same numbers come out whichever way a run was made. Distances are metres, times seconds.
+
+* clearance: minimum distance from the centre-of-gravity track, taken as a polyline, to the
+  nearest point of each obstacle;
+* collision: an obstacle point inside the hull rectangle (length x diameter, centred on the CG,
+  aligned with the heading) at any logged state;
+* cross-track error per leg: perpendicular distance to the leg's line while that leg is active;
+* rudder reversals ("bangs", Chapter VI): changes between strictly positive and strictly
+  negative rudder, zeros skipped.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass
+from typing import Any, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ['RunMetrics', 'Track', 'clearance', 'collides', 'compute_metrics', 'cross_track_by_leg',
+           'rudder_reversals']
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Track:
+    """What the metrics need of a scenario: legs, obstacles, hull and rudder limit."""
+
+    start: tuple[float, float]
+    waypoints: tuple[tuple[float, float], ...]
+    obstacle_names: tuple[str, ...]
+    obstacle_points: tuple[FloatArray, ...]
+    hull_length: float
+    hull_diameter: float
+    rudder_limit: float
+
+
+@dataclass(frozen=True)
+class RunMetrics:
+    """The summary of one run; :meth:`as_json` gives the documented JSON keys."""
+
+    completed: bool
+    mission_time: float | None
+    duration: float
+    waypoints: tuple[tuple[int, float], ...]
+    waypoint_count: int
+    path_length: float
+    obstacles: tuple[str, ...]
+    clearance: tuple[float, ...]
+    min_clearance: float | None
+    collision: bool
+    cte_max: tuple[float | None, ...]
+    cte_rms: tuple[float | None, ...]
+    rudder_reversals: int
+    saturated_fraction: float
+    psi_oa_max: float
+    psi_oa_max_time: float | None
+    psi_oa_active_fraction: float
+
+    def as_json(self) -> dict[str, Any]:
+        """Plain JSON data; angles in degrees where the key says ``_deg``."""
+        d = asdict(self)
+        d['waypoints'] = [{'index': i, 'time': t} for i, t in self.waypoints]
+        d['clearance'] = list(self.clearance)
+        d['obstacles'] = list(self.obstacles)
+        d['cte_max'] = list(self.cte_max)
+        d['cte_rms'] = list(self.cte_rms)
+        d['psi_oa_max_deg'] = math.degrees(d.pop('psi_oa_max'))
+        return d
+
+
+def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatArray,
+                    psi: FloatArray, rudder: FloatArray, psi_oa: FloatArray,
+                    waypoint: FloatArray, reached: Sequence[tuple[int, float]],
+                    completed: bool) -> RunMetrics:
+    """All metrics of one run from its logged columns (shape (n,) each)."""
+    pos = np.column_stack([north, east])
+    clear = tuple(clearance(pos, pts) for pts in track.obstacle_points)
+    cmax, crms = cross_track_by_leg(track, pos, waypoint.astype(np.intp))
+    k = int(np.argmax(np.abs(psi_oa))) if len(psi_oa) else 0
+    sat = np.abs(rudder) >= track.rudder_limit * (1.0 - 1e-9)
+    steps = np.diff(pos, axis=0)
+    return RunMetrics(
+        completed=completed,
+        mission_time=float(reached[-1][1]) if completed and reached else None,
+        duration=float(t[-1] - t[0]) if len(t) else 0.0,
+        waypoints=tuple((int(i), float(tt)) for i, tt in reached),
+        waypoint_count=len(track.waypoints),
+        path_length=float(np.hypot(steps[:, 0], steps[:, 1]).sum()),
+        obstacles=track.obstacle_names,
+        clearance=clear,
+        min_clearance=min(clear) if clear else None,
+        collision=any(collides(pos, psi, pts, track.hull_length, track.hull_diameter)
+                      for pts in track.obstacle_points),
+        cte_max=cmax, cte_rms=crms,
+        rudder_reversals=rudder_reversals(rudder),
+        saturated_fraction=float(np.mean(sat)) if len(sat) else 0.0,
+        psi_oa_max=float(np.abs(psi_oa[k])) if len(psi_oa) else 0.0,
+        psi_oa_max_time=float(t[k]) if len(psi_oa) and psi_oa[k] != 0.0 else None,
+        psi_oa_active_fraction=float(np.mean(psi_oa != 0.0)) if len(psi_oa) else 0.0,
+    )
+
+
+def rudder_reversals(rudder: FloatArray) -> int:
+    """Sign changes of the rudder between strictly positive and strictly negative values."""
+    signs = np.sign(rudder[rudder != 0.0])
+    return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def clearance(pos: FloatArray, points: FloatArray, chunk: int = 4096) -> float:
+    """Minimum distance [m] from the polyline ``pos`` (shape (n, 2)) to ``points`` (shape (k, 2))."""
+    if len(points) == 0:
+        return math.inf
+    if len(pos) == 1:
+        return float(np.min(np.hypot(*(points - pos[0]).T)))
+    a, d = pos[:-1], np.diff(pos, axis=0)
+    lo, hi = points.min(axis=0), points.max(axis=0)
+    # Segments farther from the obstacle's box than the nearest vertex cannot hold the minimum.
+    box_gap = np.hypot(np.maximum(0, np.maximum(lo - pos, pos - hi))[:, 0],
+                       np.maximum(0, np.maximum(lo - pos, pos - hi))[:, 1])
+    seg_len = np.hypot(d[:, 0], d[:, 1])
+    bound = _min_vertex_distance(pos[np.argsort(box_gap)[:64]], points) + seg_len.max()
+    near = np.flatnonzero(np.minimum(box_gap[:-1], box_gap[1:]) <= bound)
+    best = math.inf
+    for start in range(0, len(near), chunk):
+        idx = near[start:start + chunk]
+        a_, d_ = a[idx][:, None, :], d[idx][:, None, :]
+        l2 = np.maximum((d_ ** 2).sum(axis=2), 1e-300)
+        u = np.clip(((points[None] - a_) * d_).sum(axis=2) / l2, 0.0, 1.0)
+        q = a_ + u[..., None] * d_
+        best = min(best, float(np.sqrt(((q - points[None]) ** 2).sum(axis=2)).min()))
+    return best
+
+
+def _min_vertex_distance(vertices: FloatArray, points: FloatArray) -> float:
+    diff = vertices[:, None, :] - points[None, :, :]
+    return float(np.sqrt((diff ** 2).sum(axis=2)).min())
+
+
+def collides(pos: FloatArray, psi: FloatArray, points: FloatArray, length: float,
+             diameter: float) -> bool:
+    """True when any of ``points`` lies inside the hull rectangle at any state."""
+    if len(points) == 0:
+        return False
+    lo, hi = points.min(axis=0) - length, points.max(axis=0) + length
+    idx = np.flatnonzero(np.all((pos >= lo) & (pos <= hi), axis=1))
+    for i in idx:
+        d = points - pos[i]
+        c, s = math.cos(psi[i]), math.sin(psi[i])
+        along = d[:, 0] * c + d[:, 1] * s
+        across = -d[:, 0] * s + d[:, 1] * c
+        if np.any((np.abs(along) <= length / 2) & (np.abs(across) <= diameter / 2)):
+            return True
+    return False
+
+
+def cross_track_by_leg(track: Track, pos: FloatArray, waypoint: npt.NDArray[np.intp]
+                       ) -> tuple[tuple[float | None, ...], tuple[float | None, ...]]:
+    """Max and RMS |cross-track error| [m] per leg while it is active (None if never active)."""
+    origins = (track.start,) + track.waypoints[:-1]
+    cmax: list[float | None] = []
+    crms: list[float | None] = []
+    for j, (o, w) in enumerate(zip(origins, track.waypoints)):
+        rows = pos[waypoint == j]
+        leg = np.subtract(w, o)
+        length = float(np.hypot(*leg))
+        if len(rows) == 0 or length == 0.0:
+            cmax.append(None)
+            crms.append(None)
+            continue
+        rel = rows - np.asarray(o)
+        cte = (rel[:, 0] * leg[1] - rel[:, 1] * leg[0]) / length
+        cmax.append(float(np.max(np.abs(cte))))
+        crms.append(float(np.sqrt(np.mean(cte ** 2))))
+    return tuple(cmax), tuple(crms)

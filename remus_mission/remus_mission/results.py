@@ -1,0 +1,109 @@
+"""Turning a run into outputs: the summary, its text form, and the CSV time series.
+
+The CSV has a header row of :data:`~remus_mission.runner.COLUMNS` (it starts
+``t,north,east,psi,v,r,rudder,psi_oa,waypoint``), SI units and radians, one row per step, the
+first row the initial state. Floats are written with 17 significant digits, so reading a CSV
+back gives the same numbers bit for bit.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+from .metrics import RunMetrics, Track, compute_metrics
+from .runner import COLUMNS, RunLog
+from .scenario import Scenario
+
+__all__ = ['format_summary', 'metrics_track', 'read_csv', 'summarize', 'summarize_columns',
+           'write_csv']
+
+INT_COLUMNS = frozenset({'waypoint', 'in_window'})
+
+
+def metrics_track(s: Scenario) -> Track:
+    """The parts of a scenario the metrics need."""
+    return Track(start=(s.start.north, s.start.east),
+                 waypoints=tuple((w.north, w.east) for w in s.waypoints),
+                 obstacle_names=tuple(o.name for o in s.obstacles),
+                 obstacle_points=tuple(o.points for o in s.obstacles),
+                 hull_length=s.vehicle.length, hull_diameter=s.vehicle.diameter,
+                 rudder_limit=math.radians(s.autopilot.heading.rudder_limit_deg))
+
+
+def summarize_columns(s: Scenario, cols: dict[str, npt.NDArray[np.float64]],
+                      reached: Sequence[tuple[int, float]], completed: bool) -> RunMetrics:
+    """Metrics of a run given as named columns (from a log, a CSV or a bag)."""
+    return compute_metrics(metrics_track(s), cols['t'], cols['north'], cols['east'], cols['psi'],
+                           cols['rudder'], cols['psi_oa'], cols['waypoint'], reached, completed)
+
+
+def summarize(s: Scenario, log: RunLog) -> RunMetrics:
+    """Metrics of an in-process run."""
+    cols = {name: log.data[:, i] for i, name in enumerate(COLUMNS)}
+    return summarize_columns(s, cols, log.reached, log.completed)
+
+
+def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] = COLUMNS) -> None:
+    """Write a run log; integer columns as integers, floats with 17 significant digits."""
+    is_int = [c in INT_COLUMNS for c in columns]
+    with open(path, 'w', newline='', encoding='utf-8') as fh:
+        out = csv.writer(fh)
+        out.writerow(columns)
+        for row in data:
+            out.writerow([str(int(v)) if i else repr(float(v)) for v, i in zip(row, is_int)])
+
+
+def read_csv(path: Path) -> dict[str, npt.NDArray[np.float64]]:
+    """Read a run CSV into named columns; raises ValueError naming the file on bad content."""
+    with open(path, newline='', encoding='utf-8') as fh:
+        rows = list(csv.reader(fh))
+    if not rows or rows[0][:9] != list(COLUMNS[:9]):
+        raise ValueError(f'{path}: not a remus-sim run CSV (expected a header starting '
+                         f"{','.join(COLUMNS[:9])})")
+    header = rows[0]
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(header))
+    except ValueError as exc:
+        raise ValueError(f'{path}: bad number in the data rows ({exc})') from None
+    return {name: data[:, i] for i, name in enumerate(header)}
+
+
+def format_summary(s: Scenario, m: RunMetrics) -> str:
+    """A short human-readable summary of :class:`RunMetrics`."""
+    lines = [f'scenario {s.name} ({s.mode} mode)',
+             f"outcome: {'completed' if m.completed else 'NOT completed'}"
+             + (f' in {m.mission_time:.4f} s' if m.mission_time is not None else
+                f' after {m.duration:.4f} s'),
+             f'waypoints reached: {len(m.waypoints)} of {m.waypoint_count}']
+    lines += [f'  waypoint {i}: {t:.4f} s' for i, t in m.waypoints]
+    lines.append(f'path length: {m.path_length:.1f} m')
+    for name, c in zip(m.obstacles, m.clearance):
+        lines.append(f'clearance to {name}: {c:.3f} m')
+    lines.append(f"collision: {'YES' if m.collision else 'no'}")
+    for j, (cmax, crms) in enumerate(zip(m.cte_max, m.cte_rms)):
+        if cmax is not None:
+            lines.append(f'leg {j}: cross-track max {cmax:.2f} m, rms {crms:.2f} m')
+    lines.append(f'rudder reversals: {m.rudder_reversals}')
+    lines.append(f'rudder saturated: {100 * m.saturated_fraction:.1f} % of the time')
+    if m.psi_oa_max_time is not None:
+        lines.append(f'max |psi_oa|: {math.degrees(m.psi_oa_max):.2f} deg at {m.psi_oa_max_time:.4f} s')
+    return '\n'.join(lines)
+
+
+def json_ready(value: Any) -> Any:
+    """Replace non-finite floats by None so the summary is strict JSON."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [json_ready(v) for v in value]
+    return value
+
+
+__all__ += ['json_ready']
