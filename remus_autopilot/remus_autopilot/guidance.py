@@ -9,7 +9,7 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple, Sequence
 
-from remus_msgs_py.frames import wrap_to_pi
+from remus_msgs_py.frames import wrap_angle
 
 from .params import GuidanceParams
 
@@ -108,7 +108,7 @@ def heading_error(los: LineOfSight, psi: float, look_ahead: float, psi_oa: float
         if abs(err) > math.pi:
             err = err - 2.0 * math.pi * err / abs(err)  # Appendix A's expression, kept verbatim
         return err
-    return float(wrap_to_pi(los.psi_track - psi - math.atan2(los.cte, look_ahead) + psi_oa))
+    return wrap_angle(los.psi_track - psi - math.atan2(los.cte, look_ahead) + psi_oa)
 
 
 def waypoint_reached(track: Track, j: int, los: LineOfSight, look_ahead: float) -> bool:

@@ -1,32 +1,41 @@
-"""Fixed-step integrators for :func:`~remus_dynamics.model.state_derivative`.
+"""Fixed-step integrators for the steering model, compiled once per run into a *stepper*.
 
-The rudder is held constant over a step (zero-order hold), as a real servo command is. Every
-integrator has the same signature::
+The rudder is held constant over a step (zero-order hold), as a real servo command is. A
+stepper is made by :func:`make_stepper` for one model, step length and current, and called as::
 
-    step(x, memory, delta, dt, model, current) -> (x_next, memory_next)
+    x_next, memory_next = stepper(x, memory, delta)
 
-``memory`` is whatever the scheme carries between steps (``None`` for the one-step schemes),
-kept as a value so a run can be replayed and compared bit for bit.
+``memory`` is whatever a scheme carries between steps (``None`` for the one-step schemes), kept
+as a value so a run can be replayed and compared bit for bit.
 
-* ``rk4`` is the accurate default: classical Runge-Kutta, ``substeps`` per controller step
-  (cheap: the controller and sonar run once per step, not per substep).
-* ``euler`` is plain explicit Euler.
-* ``appendix`` is Appendix A's update, reproduced exactly. The appendix stores the derivative
+* ``exact`` (the default): the sway-yaw-heading part is linear with constant coefficients, so
+  it is advanced with its exact zero-order-hold discretisation (matrix exponential); the
+  position integrates eq. 17-18 along that exact v(t), psi(t) with Simpson's rule.
+* ``rk4``: classical Runge-Kutta on the full right-hand side.
+* ``euler``: plain explicit Euler.
+* ``appendix``: Appendix A's update, reproduced exactly. The appendix stores the derivative
   computed at step i in column i+1 but integrates with column i, so sway, yaw rate and heading
   advance with the *previous* step's derivative (zero on the first step), while the position
   uses the current heading and sway. That one-step lag is part of the thesis's results.
+
+``substeps`` splits one controller step into several integration steps (cheap: the sonar and
+the autopilot run once per step, not per substep).
 """
 from __future__ import annotations
 
 from typing import Any, Callable, Literal
 
-from .model import Current, LinearSteering, StateDerivative, VehicleState, state_derivative
+import numpy as np
+import numpy.typing as npt
 
-__all__ = ['Integrator', 'IntegratorName', 'appendix_step', 'euler_step', 'integrator', 'rk4_step']
+from .model import (Current, LinearSteering, StateDerivative, VehicleState, kinematics,
+                    state_derivative)
 
-IntegratorName = Literal['appendix', 'euler', 'rk4']
-Integrator = Callable[[VehicleState, Any, float, float, LinearSteering, Current],
-                      tuple[VehicleState, Any]]
+__all__ = ['IntegratorName', 'Stepper', 'appendix_step', 'euler_step', 'expm', 'make_stepper',
+           'rk4_step']
+
+IntegratorName = Literal['exact', 'rk4', 'euler', 'appendix']
+Stepper = Callable[[VehicleState, Any, float], tuple[VehicleState, Any]]
 
 
 def euler_step(x: VehicleState, delta: float, dt: float, m: LinearSteering,
@@ -54,38 +63,95 @@ def appendix_step(x: VehicleState, lagged: StateDerivative | None, delta: float,
 
 
 def rk4_step(x: VehicleState, delta: float, dt: float, m: LinearSteering,
-             current: Current = Current(), substeps: int = 1) -> VehicleState:
-    """Classical fourth-order Runge-Kutta over ``dt`` [s] in ``substeps`` equal steps."""
+             current: Current = Current()) -> VehicleState:
+    """Classical fourth-order Runge-Kutta over ``dt`` [s]."""
+    k1 = state_derivative(x, delta, m, current)
+    k2 = state_derivative(_advance(x, k1, 0.5 * dt), delta, m, current)
+    k3 = state_derivative(_advance(x, k2, 0.5 * dt), delta, m, current)
+    k4 = state_derivative(_advance(x, k3, dt), delta, m, current)
+    return VehicleState(*(xi + dt / 6.0 * (a + 2.0 * b + 2.0 * c + d)
+                          for xi, a, b, c, d in zip(x, k1, k2, k3, k4)))
+
+
+def expm(a: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """Matrix exponential by scaling and squaring of a Taylor series (small dense matrices).
+
+    Accurate to a few ulps for the 4x4, well-scaled matrices the steering model gives; numpy
+    has no expm and SciPy would be a dependency for this one call.
+    """
+    norm = float(np.abs(a).sum(axis=1).max())
+    squarings = max(0, int(np.ceil(np.log2(norm / 0.25)))) if norm > 0.25 else 0
+    scaled = a / 2.0 ** squarings
+    term = np.eye(a.shape[0])
+    result = term.copy()
+    for k in range(1, 24):
+        term = term @ scaled / k
+        result = result + term
+    for _ in range(squarings):
+        result = result @ result
+    return result
+
+
+class _ExactStepper:
+    """Exact ZOH discretisation of [v, r, psi] plus Simpson's rule for the position."""
+
+    def __init__(self, m: LinearSteering, h: float, substeps: int, current: Current) -> None:
+        self.m, self.h, self.substeps, self.current = m, h, substeps, current
+        self.full = _discretise(m, h)
+        self.half = _discretise(m, 0.5 * h)
+
+    def __call__(self, x: VehicleState, memory: Any, delta: float) -> tuple[VehicleState, Any]:
+        m, h, cur = self.m, self.h, self.current
+        north, east, psi, v, r = x
+        for _ in range(self.substeps):
+            v_h, r_h, psi_h = _apply(self.half, v, r, psi, delta)
+            v_1, r_1, psi_1 = _apply(self.full, v, r, psi, delta)
+            n0, e0 = kinematics(psi, v, m, cur)
+            nh, eh = kinematics(psi_h, v_h, m, cur)
+            n1, e1 = kinematics(psi_1, v_1, m, cur)
+            north += h / 6.0 * (n0 + 4.0 * nh + n1)
+            east += h / 6.0 * (e0 + 4.0 * eh + e1)
+            v, r, psi = v_1, r_1, psi_1
+        return VehicleState(north, east, psi, v, r), None
+
+
+def _discretise(m: LinearSteering, h: float) -> tuple[float, ...]:
+    """Phi (row-major 3x3) and Gamma (3) of x = [v, r, psi] over ``h`` under constant rudder."""
+    aug = np.zeros((4, 4))
+    aug[:3, :3] = [[m.a11, m.a12, 0.0], [m.a21, m.a22, 0.0], [0.0, 1.0, 0.0]]
+    aug[:3, 3] = [m.b1, m.b2, 0.0]
+    e = expm(aug * h)
+    return tuple(float(v) for v in e[:3, :3].ravel()) + tuple(float(v) for v in e[:3, 3])
+
+
+def _apply(d: tuple[float, ...], v: float, r: float, psi: float, delta: float
+           ) -> tuple[float, float, float]:
+    return (d[0] * v + d[1] * r + d[2] * psi + d[9] * delta,
+            d[3] * v + d[4] * r + d[5] * psi + d[10] * delta,
+            d[6] * v + d[7] * r + d[8] * psi + d[11] * delta)
+
+
+def make_stepper(name: IntegratorName, m: LinearSteering, dt: float, *, substeps: int = 1,
+                 current: Current = Current()) -> Stepper:
+    """Compile the integrator called ``name`` for model ``m``, step ``dt`` [s] and ``current``."""
+    if substeps < 1:
+        raise ValueError(f'substeps must be >= 1, got {substeps}')
     h = dt / substeps
-    for _ in range(substeps):
-        k1 = state_derivative(x, delta, m, current)
-        k2 = state_derivative(_advance(x, k1, 0.5 * h), delta, m, current)
-        k3 = state_derivative(_advance(x, k2, 0.5 * h), delta, m, current)
-        k4 = state_derivative(_advance(x, k3, h), delta, m, current)
-        x = VehicleState(*(xi + h / 6.0 * (a + 2.0 * b + 2.0 * c + d)
-                           for xi, a, b, c, d in zip(x, k1, k2, k3, k4)))
-    return x
-
-
-def integrator(name: IntegratorName, substeps: int = 1) -> Integrator:
-    """Return the step function called ``name`` in the common signature (module docstring)."""
+    if name == 'exact':
+        return _ExactStepper(m, h, substeps, current)
     if name == 'appendix':
         if substeps != 1:
             raise ValueError('the appendix integrator reproduces Appendix A and takes no substeps')
-        return lambda x, mem, d, dt, m, c: appendix_step(x, mem, d, dt, m, c)
-    if name == 'euler':
-        return lambda x, mem, d, dt, m, c: (_euler_substeps(x, d, dt, m, c, substeps), None)
-    if name == 'rk4':
-        return lambda x, mem, d, dt, m, c: (rk4_step(x, d, dt, m, c, substeps), None)
-    raise ValueError(f"unknown integrator {name!r} (expected 'appendix', 'euler' or 'rk4')")
+        return lambda x, mem, d: appendix_step(x, mem, d, dt, m, current)
+    one = {'rk4': rk4_step, 'euler': euler_step}.get(name)
+    if one is None:
+        raise ValueError(f"unknown integrator {name!r} (expected 'exact', 'rk4', 'euler' or 'appendix')")
 
-
-def _euler_substeps(x: VehicleState, delta: float, dt: float, m: LinearSteering,
-                    current: Current, substeps: int) -> VehicleState:
-    h = dt / substeps
-    for _ in range(substeps):
-        x = euler_step(x, delta, h, m, current)
-    return x
+    def stepper(x: VehicleState, memory: Any, delta: float) -> tuple[VehicleState, Any]:
+        for _ in range(substeps):
+            x = one(x, delta, h, m, current)
+        return x, None
+    return stepper
 
 
 def _advance(x: VehicleState, d: StateDerivative, h: float) -> VehicleState:

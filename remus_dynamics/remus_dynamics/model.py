@@ -22,8 +22,8 @@ import numpy.typing as npt
 
 from .params import VehicleParams
 
-__all__ = ['Current', 'LinearSteering', 'StateDerivative', 'VehicleState', 'linear_steering',
-           'mass_matrix', 'state_derivative', 'steering_matrices']
+__all__ = ['Current', 'LinearSteering', 'StateDerivative', 'VehicleState', 'kinematics',
+           'linear_steering', 'mass_matrix', 'state_derivative', 'steering_matrices']
 
 
 class VehicleState(NamedTuple):
@@ -108,17 +108,29 @@ def linear_steering(p: VehicleParams) -> LinearSteering:
                           float(b[0]), float(b[1]), p.speed)
 
 
+def kinematics(psi: float, v: float, m: LinearSteering,
+               current: Current = Current()) -> tuple[float, float]:
+    """Velocity over ground ``(north_dot, east_dot)`` [m/s] at heading ``psi`` and sway ``v``.
+
+    Thesis eq. 17-18. Eq. 18 in the thesis text prints ``+ v cos psi`` as ``- v cos psi``;
+    Appendix A (and the rotation from body to world) have the plus sign.
+    """
+    c, s = math.cos(psi), math.sin(psi)
+    return (current.north + m.speed * c - v * s,  # Thesis eq. 17
+            current.east + m.speed * s + v * c)  # Thesis eq. 18 (sign as Appendix A)
+
+
 def state_derivative(x: VehicleState, delta: float, m: LinearSteering,
                      current: Current = Current()) -> StateDerivative:
     """Right-hand side f(x, delta): the steering dynamics plus kinematics with a current.
 
-    Thesis eq. 36 (or 35) for v and r, eq. 34 for psi, eq. 17-18 for the position. Eq. 18 in the
-    thesis text prints ``- v sin`` as ``- v cos``; Appendix A (and the rotation) have ``+ v cos``.
+    Thesis eq. 36 (or 35) for v and r, eq. 34 for psi, eq. 17-18 (:func:`kinematics`) for the
+    position.
     """
-    c, s = math.cos(x.psi), math.sin(x.psi)
+    north_dot, east_dot = kinematics(x.psi, x.v, m, current)
     return StateDerivative(
-        north=current.north + m.speed * c - x.v * s,  # Thesis eq. 17
-        east=current.east + m.speed * s + x.v * c,  # Thesis eq. 18 (sign as Appendix A)
+        north=north_dot,
+        east=east_dot,
         psi=x.r,  # Thesis eq. 34
         v=m.a11 * x.v + m.a12 * x.r + m.b1 * delta,  # Thesis eq. 36
         r=m.a21 * x.v + m.a22 * x.r + m.b2 * delta,  # Thesis eq. 36

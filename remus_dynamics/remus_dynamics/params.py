@@ -110,9 +110,9 @@ __all__ += ['ConfigError']
 
 @dataclass(frozen=True)
 class DynamicsParams:
-    """How the dynamics are integrated: ``appendix`` (Appendix A, lag included), ``euler`` or ``rk4``."""
+    """How the dynamics are integrated (see :mod:`remus_dynamics.integrators`) in ``substeps`` per step."""
 
-    integrator: Literal['appendix', 'euler', 'rk4'] = 'rk4'
+    integrator: Literal['exact', 'rk4', 'euler', 'appendix'] = 'exact'
     substeps: int = 1
 
     def __post_init__(self) -> None:

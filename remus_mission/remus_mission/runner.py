@@ -20,7 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from remus_autopilot.autopilot import Autopilot, build_autopilot, initial_state, step
-from remus_dynamics.integrators import Integrator, integrator
+from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
 from remus_sonar.sonar import Contacts, Sonar, ping
 
@@ -39,7 +39,7 @@ class Simulation:
 
     scenario: Scenario
     model: LinearSteering
-    step_dynamics: Integrator
+    step_dynamics: Stepper
     current: Current
     sonar: Sonar
     autopilot: Autopilot
@@ -72,9 +72,11 @@ def compile_scenario(s: Scenario) -> Simulation:
                          [w.watch_radius for w in s.waypoints])
     sonar = Sonar.from_params(s.sonar, s.points)
     reach = min(sonar.max_range, ap.avoidance.relevance_range)
-    return Simulation(s, linear_steering(s.vehicle),
-                      integrator(s.dynamics.integrator, s.dynamics.substeps),
-                      Current(s.current.north, s.current.east), sonar, ap, s.dt,
+    model = linear_steering(s.vehicle)
+    current = Current(s.current.north, s.current.east)
+    stepper = make_stepper(s.dynamics.integrator, model, s.dt, substeps=s.dynamics.substeps,
+                           current=current)
+    return Simulation(s, model, stepper, current, sonar, ap, s.dt,
                       int(math.floor(s.duration / s.dt + 1e-9)), reach)
 
 
@@ -103,5 +105,5 @@ def run(sim: Simulation) -> RunLog:
             reached.append((cmd.waypoint, t))
         if state.complete or i == sim.steps:
             break
-        x, memory = sim.step_dynamics(x, memory, cmd.rudder, sim.dt, sim.model, sim.current)
+        x, memory = sim.step_dynamics(x, memory, cmd.rudder)
     return RunLog(np.array(rows, dtype=np.float64), state.complete, tuple(reached))

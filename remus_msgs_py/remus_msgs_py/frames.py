@@ -21,7 +21,8 @@ import numpy.typing as npt
 
 __all__ = [
     'Quaternion', 'body_frd_to_flu', 'enu_to_ned', 'enu_yaw_to_psi', 'ned_to_enu',
-    'psi_to_enu_yaw', 'quaternion_from_enu_yaw', 'enu_yaw_from_quaternion', 'wrap_to_pi',
+    'psi_to_enu_yaw', 'quaternion_from_enu_yaw', 'enu_yaw_from_quaternion', 'wrap_angle',
+    'wrap_to_pi',
 ]
 
 ArrayOrFloat = float | npt.NDArray[np.float64]
@@ -81,11 +82,18 @@ def enu_yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
 
 
 def wrap_to_pi(angle: ArrayOrFloat) -> ArrayOrFloat:
-    """Wrap an angle [rad] to (-pi, pi]."""
+    """Wrap an angle [rad] (a float or an array) to (-pi, pi]."""
     if isinstance(angle, np.ndarray):
         wrapped = np.mod(angle + np.pi, 2.0 * np.pi) - np.pi
         return np.where(wrapped == -np.pi, np.pi, wrapped)
-    wrapped_f = math.fmod(angle + math.pi, 2.0 * math.pi)
-    if wrapped_f <= 0.0:
-        wrapped_f += 2.0 * math.pi
-    return wrapped_f - math.pi
+    return wrap_angle(angle)
+
+
+def wrap_angle(angle: float) -> float:
+    """Wrap a float angle [rad] to (-pi, pi]; the scalar fast path of :func:`wrap_to_pi`."""
+    if -math.pi < angle <= math.pi:
+        return angle
+    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
+    if wrapped <= 0.0:
+        wrapped += 2.0 * math.pi
+    return wrapped - math.pi

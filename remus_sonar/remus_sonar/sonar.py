@@ -21,6 +21,8 @@ import numpy.typing as npt
 
 from remus_msgs_py.params import build, load_yaml, merge
 
+from .grid import PointGrid
+
 __all__ = ['Contacts', 'Sonar', 'SonarParams', 'default_sonar_data', 'load_sonar', 'ping',
            'sonar_from_mapping']
 
@@ -80,17 +82,25 @@ class Sonar:
     apply_field_of_view: bool
     wrap_bearing: bool
     ping_period: float
-    north: FloatArray
-    east: FloatArray
+    grid: PointGrid
 
     @staticmethod
     def from_params(params: SonarParams, points: FloatArray) -> 'Sonar':
-        """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m])."""
+        """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m]).
+
+        The points are indexed in a grid of cells a quarter of the sonar range wide.
+        """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        grid = PointGrid(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
+                         params.max_range / 4.0)
         return Sonar(params.max_range, math.radians(params.field_of_view_deg) / 2.0,
                      math.radians(params.bearing_resolution_deg), params.range_resolution,
-                     params.apply_field_of_view, params.wrap_bearing, params.ping_period,
-                     np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]))
+                     params.apply_field_of_view, params.wrap_bearing, params.ping_period, grid)
+
+    @property
+    def points(self) -> FloatArray:
+        """The obstacle points, shape (n, 2) NED [m]."""
+        return np.column_stack([self.grid.north, self.grid.east])
 
 
 def ping(sonar: Sonar, north: float, east: float, psi: float,
@@ -101,14 +111,19 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     beyond some range asks for less work); it never widens it.
     """
     reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
-    d_north = sonar.north - north
-    d_east = sonar.east - east
+    near = sonar.grid.near(north, east, reach)
+    if near.farther_than(north, east, reach):
+        return _NOTHING
+    d_north = near.north - north
+    d_east = near.east - east
     dist2 = d_north * d_north + d_east * d_east
-    idx = np.flatnonzero(dist2 <= reach * reach)
-    if idx.size == 0:
-        return Contacts.empty()
-    rng = np.sqrt(dist2[idx])
-    brg = np.arctan2(d_east[idx], d_north[idx]) - psi  # Appendix A: atan2(..) - psi
+    keep = np.flatnonzero(dist2 <= reach * reach)
+    if keep.size == 0:
+        return _NOTHING
+    idx = near.index[keep]
+    d_north, d_east = d_north[keep], d_east[keep]
+    rng = np.sqrt(dist2[keep])
+    brg = np.arctan2(d_east, d_north) - psi  # Appendix A: atan2(..) - psi
     if sonar.wrap_bearing:
         brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
     if sonar.apply_field_of_view:
@@ -119,6 +134,9 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     if sonar.bearing_resolution > 0.0:
         brg = _quantise(brg, sonar.bearing_resolution)
     return Contacts(rng, brg, idx)
+
+
+_NOTHING = Contacts.empty()
 
 
 def _quantise(values: FloatArray, step: float) -> FloatArray:

@@ -56,7 +56,3 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f'remus-sim {args.command}: interrupted', file=sys.stderr)
         return 130
-
-
-if __name__ == '__main__':
-    sys.exit(main())

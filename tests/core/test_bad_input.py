@@ -1,0 +1,58 @@
+"""Bad scenario and vehicle files: one line naming the file, the field and what was expected; exit 2."""
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from remus_mission.cli import main as cli_main
+
+GOOD = textwrap.dedent('''\
+    name: t
+    start: {north: 0.0, east: 0.0, psi_deg: 0.0}
+    waypoints: [[100.0, 0.0]]
+''')
+
+
+@pytest.mark.parametrize('text, field, expected', [
+    (GOOD.replace('name: t\n', ''), 'name', 'missing'),
+    (GOOD.replace('psi_deg: 0.0', 'psi_deg: north'), 'start.psi_deg', 'expected a finite number'),
+    (GOOD.replace('psi_deg: 0.0', 'psi_deg: .nan'), 'start.psi_deg', 'expected a finite number'),
+    (GOOD.replace('[[100.0, 0.0]]', '[]'), 'waypoints', 'at least one waypoint'),
+    (GOOD + 'speed: 2.0\n', 'speed', 'unknown key'),
+    (GOOD + 'autopilot: {guidance: {look_ahead: nine}}\n', 'autopilot.guidance.look_ahead',
+     'expected a finite number'),
+    (GOOD + 'sonar: {max_range: -1.0}\n', 'sonar', 'max_range must be > 0'),
+    (GOOD + 'vehicle: {hydrodynamics: {N_r: null}}\n', 'vehicle.hydrodynamics.N_r', 'expected a finite number'),
+    (GOOD + 'mode: fancy\n', 'mode', "expected one of"),
+    (GOOD + 'obstacles: [{north: 1.0}]\n', 'obstacles', 'either north and east'),
+    ('- just\n- a list\n', '', 'expected a mapping'),
+    ('name: [unclosed\n', '', 'not valid YAML'),
+])
+def test_bad_scenario_gives_one_line_naming_file_and_field(tmp_path, capsys, text, field, expected):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(text)
+    assert cli_main(['local', str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1
+    assert str(path) in err
+    assert f': {field}' in err or not field
+    assert expected in err
+
+
+def test_bad_vehicle_file_is_named(tmp_path, capsys):
+    vehicle = tmp_path / 'vehicle.yaml'
+    vehicle.write_text('name: x\nweight: 299.0\n')
+    scen = tmp_path / 's.yaml'
+    scen.write_text(GOOD + 'vehicle_file: vehicle.yaml\n')
+    assert cli_main(['local', str(scen)]) == 2
+    err = capsys.readouterr().err
+    assert 'vehicle.yaml' in err and 'missing' in err
+
+
+def test_missing_scenario_file_exits_2_without_traceback(tmp_path):
+    proc = subprocess.run([sys.executable, '-m', 'remus_mission.cli', 'local', str(tmp_path / 'nope.yaml')],
+                          capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert 'Traceback' not in proc.stderr
+    assert 'no such scenario file' in proc.stderr

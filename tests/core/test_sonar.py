@@ -1,0 +1,78 @@
+"""The forward-look sonar: window, range, quantisation, the appendix's unwrapped bearing, the index."""
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose, assert_array_equal
+
+from remus_sonar.sonar import Sonar, SonarParams, ping
+
+PARAMS = dict(max_range=110.0, field_of_view_deg=120.0)
+
+
+def _sonar(points, **kw):
+    return Sonar.from_params(SonarParams(**{**PARAMS, **kw}), np.array(points, dtype=float))
+
+
+def test_detects_inside_the_fan_only():
+    pts = [[50, 0], [50, 80], [50, 90], [-50, 0], [0, 109.5], [0, 111]]  # north, east
+    c = ping(_sonar(pts), 0.0, 0.0, 0.0)
+    # 50 m ahead; 80 m east of 50 m north is 58 deg; 90 m is 60.9 deg (outside); astern; 90 deg.
+    assert_array_equal(c.point, [0, 1])
+    assert_allclose(c.range, [50.0, math.hypot(50, 80)])
+    assert_allclose(c.bearing, [0.0, math.atan2(80, 50)])
+
+
+def test_bearing_is_positive_to_starboard_and_relative_to_the_heading():
+    c = ping(_sonar([[10, 10]]), 0.0, 0.0, math.radians(90.0))  # heading east
+    assert math.degrees(c.bearing[0]) == pytest.approx(-45.0)
+
+
+def test_quantises_to_one_degree_and_one_metre():
+    s = _sonar([[30.4, 3.1]], bearing_resolution_deg=1.0, range_resolution=1.0)
+    c = ping(s, 0.0, 0.0, 0.0)
+    assert c.range[0] == 31.0  # hypot = 30.56
+    assert math.degrees(c.bearing[0]) == pytest.approx(6.0)  # 5.82 deg
+
+
+def test_appendix_window_sees_all_around_and_keeps_bearings_unwrapped():
+    s = _sonar([[-10, 0.0001], [10, 0]], apply_field_of_view=False, wrap_bearing=False)
+    c = ping(s, 0.0, 0.0, math.radians(-170.0))
+    assert_array_equal(c.point, [0, 1])  # the point astern is seen too
+    # atan2(.., -10) = 179.99 deg, minus psi = -170 deg: 349.99 deg, not -10 deg
+    assert math.degrees(c.bearing[0]) == pytest.approx(349.99, abs=0.01)
+
+
+def test_max_range_argument_narrows_but_never_widens():
+    s = _sonar([[5, 0], [15, 0], [105, 0]])
+    assert_array_equal(ping(s, 0, 0, 0, max_range=10.0).point, [0])
+    assert_array_equal(ping(s, 0, 0, 0, max_range=500.0).point, [0, 1, 2])
+
+
+def test_grid_index_gives_the_same_contacts_as_brute_force():
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(-300, 300, size=(5000, 2))
+    s = _sonar(pts)
+    for n, e, psi in rng.uniform(-250, 250, size=(40, 3)):
+        c = ping(s, n, e, psi)
+        d = pts - [n, e]
+        dist = np.hypot(d[:, 0], d[:, 1])
+        brg = np.mod(np.arctan2(d[:, 1], d[:, 0]) - psi + np.pi, 2 * np.pi) - np.pi
+        expected = np.flatnonzero((dist <= 110.0) & (np.abs(brg) <= math.radians(60.0)))
+        assert_array_equal(c.point, expected)
+        assert_allclose(c.range, dist[expected])
+
+
+def test_no_obstacles_means_no_contacts():
+    c = ping(_sonar(np.empty((0, 2))), 0.0, 0.0, 0.0)
+    assert len(c) == 0
+
+
+@pytest.mark.parametrize('field, value, message', [
+    ('max_range', 0.0, 'max_range must be > 0'),
+    ('field_of_view_deg', 400.0, r'field_of_view_deg must be in \(0, 360\]'),
+    ('range_resolution', -1.0, 'range_resolution must be >= 0'),
+])
+def test_bad_settings_are_rejected_by_name(field, value, message):
+    with pytest.raises(ValueError, match=message):
+        SonarParams(**{**PARAMS, field: value})
