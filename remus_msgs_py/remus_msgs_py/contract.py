@@ -1,0 +1,151 @@
+"""The remus-sim topic contract as data: every topic's name, type, QoS, frame, units and signs.
+
+Every node imports its topic names and QoS from here, and so can any replacement node: a
+foreign autopilot or a real sonar driver only has to match this module (and ``docs/contract.md``,
+which is written from it). Types are common_interfaces only, so any ROS 2 tool can read a run.
+
+Frames (REP-103/REP-105): ``map`` is ENU (x east, y north, z up); ``base_link`` is FLU (x forward,
+y left, z up) at the vehicle's centre of gravity; ``sonar`` is FLU and coincides with
+``base_link`` (the thesis pings from the CG; there is no tf in this suite, the transform is the
+identity by contract). Inside the cores everything is NED/FRD (see :mod:`remus_msgs_py.frames`).
+
+Time: every stamp is simulation time t_i = i * dt of the state it belongs to, as an integer
+number of nanoseconds :func:`stamp_ns`; answers (contacts, rudder, debug, acks) carry the stamp
+of the state they answer, so lockstep can match them and latency can be measured.
+
+Nothing here imports rclpy; :mod:`remus_msgs_py.qos` turns :class:`QosSpec` into a profile.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+__all__ = [
+    'ACK', 'CLOCK', 'DEBUG', 'DEBUG_FIELDS', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES',
+    'PATH', 'POINTS', 'POINT_FIELDS', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN',
+    'STATE', 'STATE_NED', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'TOPICS', 'Topic',
+    'MISSION_STATES', 'stamp_ns', 'topic_by_name',
+]
+
+FRAME_MAP = 'map'
+FRAME_BASE = 'base_link'
+FRAME_SONAR = 'sonar'
+RUDDER_JOINT = 'rudder'
+
+
+@dataclass(frozen=True)
+class QosSpec:
+    """A QoS profile as plain data (the recorder and the docs read it without rclpy).
+
+    ``depth`` bounds how far a subscriber may lag before samples are overwritten; lockstep keeps
+    every lockstep participant within one step, far inside it.
+    """
+
+    reliability: Literal['reliable', 'best_effort'] = 'reliable'
+    durability: Literal['volatile', 'transient_local'] = 'volatile'
+    history: Literal['keep_last', 'keep_all'] = 'keep_last'
+    depth: int = 100
+
+
+STREAM = QosSpec('reliable', 'volatile', 'keep_last', 100)
+"""Per-step data: reliable, volatile, 100 deep."""
+LATCHED = QosSpec('reliable', 'transient_local', 'keep_last', 1)
+"""Set once, late joiners get it: the mission path and the obstacles."""
+STATUS_QOS = QosSpec('reliable', 'transient_local', 'keep_last', 10)
+"""Mission status: late joiners get the last ten changes."""
+CLOCK_QOS = QosSpec('reliable', 'volatile', 'keep_last', 1)
+"""/clock: reliable writer, compatible with rclpy's best-effort depth-1 clock subscription."""
+
+
+@dataclass(frozen=True)
+class Topic:
+    """One contract topic. ``type`` is the ROS type name, e.g. ``nav_msgs/msg/Odometry``."""
+
+    name: str
+    type: str
+    qos: QosSpec
+    frame: str
+    publisher: str
+    description: str
+
+
+STATE_NED_FIELDS = ('t', 'north', 'east', 'psi', 'v', 'r')
+"""Layout of :data:`STATE_NED` ``data``: t [s], north, east [m], psi [rad, unwrapped, from north
+towards east], v [m/s, + starboard], r [rad/s, + starboard turn]. The model's doubles, unchanged."""
+
+DEBUG_FIELDS = ('t', 'rudder', 'psi_oa', 'psi_track', 'cte', 'heading_error', 'sigma',
+                'waypoint', 'in_window', 'reached', 'complete', 'nearest_contact')
+"""Layout of :data:`DEBUG` ``data`` (NED/thesis signs, radians, metres): ``waypoint`` the 0-based
+waypoint the command steered for, ``in_window`` contacts averaged into psi_oa, ``reached`` /
+``complete`` 1.0 or 0.0, ``nearest_contact`` [m] the nearest return of the ping used (inf: none)."""
+
+POINT_FIELDS = (('range', 'float64'), ('bearing', 'float64'),
+                ('x', 'float32'), ('y', 'float32'), ('z', 'float32'))
+"""PointCloud2 fields in order: ``range`` [m] and ``bearing`` [rad, REP-103: from the sonar's x
+axis, positive to port] as float64 (exact, what an autopilot should use); ``x``, ``y``, ``z`` [m]
+in the sonar frame as float32 for viewers. Points are in the sonar's return order (remus-sonar:
+obstacle-point order)."""
+
+MISSION_STATES = ('waiting', 'running', 'complete', 'aborted')
+STATUS_KEYS = ('state', 'waypoint', 'waypoints', 't', 'reason')
+"""DiagnosticStatus ``values`` keys: ``state`` one of :data:`MISSION_STATES`; ``waypoint`` the
+active 0-based waypoint; ``waypoints`` N; ``t`` [s] of the state that caused the status;
+``reason`` free text (why it aborted)."""
+
+CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', CLOCK_QOS, '', 'remus-dynamics',
+              'Simulation time, published before each state; every other node runs use_sim_time.')
+STATE = Topic('/remus/state', 'nav_msgs/msg/Odometry', STREAM, FRAME_MAP, 'remus-dynamics',
+              'Vehicle state, REP-105: pose of base_link in map (ENU position [m], yaw from east, '
+              'counter-clockwise); twist in base_link (FLU, over ground [m/s, rad/s]). '
+              'child_frame_id base_link. Stamp = simulation time of the state.')
+STATE_NED = Topic('/remus/state/ned', 'std_msgs/msg/Float64MultiArray', STREAM, 'NED', 'remus-dynamics',
+                  'The same state as the model holds it, losslessly (layout STATE_NED_FIELDS); '
+                  'the lockstep hot path: remus-sonar, remus-autopilot and remus-mission use it '
+                  'because heading psi -> quaternion -> psi does not round-trip bit for bit.')
+POSE = Topic('/remus/pose', 'geometry_msgs/msg/PoseStamped', STREAM, FRAME_MAP, 'remus-dynamics',
+             'Vehicle pose in map for viewers (Foxglove 3-D does not draw Odometry).')
+PATH = Topic('/remus/mission/path', 'nav_msgs/msg/Path', LATCHED, FRAME_MAP, 'remus-mission',
+             'The mission: poses[0] is the start position (origin of leg 0), poses[1:] the '
+             'waypoints, ENU [m], orientation = track heading of the leg ending there.')
+OBSTACLES = Topic('/remus/mission/obstacles', 'visualization_msgs/msg/MarkerArray', LATCHED, FRAME_MAP,
+                  'remus-mission', 'Obstacle points for viewers: one CUBE_LIST marker per obstacle '
+                  '(ns "obstacles", id = obstacle index, text-free), points ENU [m].')
+STATUS = Topic('/remus/mission/status', 'diagnostic_msgs/msg/DiagnosticStatus', STATUS_QOS, '',
+               'remus-mission', 'Mission progress: published on every change; values STATUS_KEYS; '
+               'level OK while running/complete, ERROR when aborted. The dynamics stops stepping '
+               'on complete or aborted; the launcher stops the run.')
+POINTS = Topic('/remus/sonar/points', 'sensor_msgs/msg/PointCloud2', STREAM, FRAME_SONAR, 'remus-sonar',
+               'Detected points of one ping (fields POINT_FIELDS), height 1, dense; stamp = the state pinged.')
+SCAN = Topic('/remus/sonar/scan', 'sensor_msgs/msg/LaserScan', STREAM, FRAME_SONAR, 'remus-sonar',
+             'The same ping as one beam per bearing step (1 deg), nearest return, +inf where none '
+             '(REP-117); angles REP-103 (positive to port), over the field of view (full circle '
+             'when the sonar applies none).')
+RUDDER = Topic('/remus/rudder', 'sensor_msgs/msg/JointState', STREAM, FRAME_BASE, 'remus-autopilot',
+               "Rudder command: name ['rudder'], position [delta] [rad], thesis sign: positive "
+               'yaws the vehicle to port (positive ENU yaw rate). Stamp = the state it answers.')
+DEBUG = Topic('/remus/autopilot/debug', 'std_msgs/msg/Float64MultiArray', STREAM, 'NED', 'remus-autopilot',
+              'Autopilot internals for the state it answered (layout DEBUG_FIELDS).')
+ACK = Topic('/remus/lockstep/ack', 'std_msgs/msg/Header', STREAM, '', 'lockstep participants',
+            'Lockstep acknowledgement: stamp = the state taken, frame_id = participant name. The '
+            'dynamics publishes state i+1 only after every name in its lockstep.participants '
+            'parameter has acknowledged state i.')
+
+TOPICS: tuple[Topic, ...] = (CLOCK, STATE, STATE_NED, POSE, PATH, OBSTACLES, STATUS, POINTS, SCAN,
+                             RUDDER, DEBUG, ACK)
+"""Every contract topic (what a recorder records)."""
+
+
+def topic_by_name(name: str) -> Topic:
+    """The contract entry for ``name``; raises KeyError naming the known topics."""
+    for topic in TOPICS:
+        if topic.name == name:
+            return topic
+    raise KeyError(f'{name!r} is not a contract topic (known: {", ".join(t.name for t in TOPICS)})')
+
+
+def stamp_ns(t: float) -> int:
+    """Simulation time ``t`` [s] as the integer nanoseconds every stamp of that state carries.
+
+    All nodes compute stamps with this one function, so matching compares integers, never floats.
+    """
+    return int(round(t * 1e9))

@@ -1,0 +1,362 @@
+"""Converters between the NED model's values and the contract's REP-103/REP-105 messages.
+
+Every node builds and reads contract messages through these functions, so signs and frames are
+decided once (with :mod:`remus_msgs_py.frames`). States are plain ``(north, east, psi, v, r)``
+tuples here (the field order of ``remus_dynamics.model.VehicleState``), contacts two float64
+arrays ``(range [m], bearing [rad, thesis sign: + starboard])`` of shape (k,).
+
+Exactness: doubles the model computed travel unchanged where the lockstep needs them
+(:data:`~remus_msgs_py.contract.STATE_NED`, PointCloud2 ``range``/``bearing``, the rudder
+position); sign flips and swaps are exact; only viewer fields (quaternions, float32 x/y/z) round.
+"""
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+import numpy.typing as npt
+from builtin_interfaces.msg import Time
+from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+from geometry_msgs.msg import Point, PoseStamped
+from nav_msgs.msg import Odometry, Path
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState, LaserScan, PointCloud2, PointField
+from std_msgs.msg import Float64MultiArray, Header
+from visualization_msgs.msg import Marker, MarkerArray
+
+from . import contract as c
+from .frames import enu_yaw_from_quaternion, enu_yaw_to_psi, psi_to_enu_yaw, quaternion_from_enu_yaw
+
+__all__ = [
+    'ConvertError', 'NedState', 'ack_msg', 'clock_msg', 'contacts_from_laserscan',
+    'contacts_from_pointcloud', 'debug_from_msg', 'debug_msg', 'laserscan_from_contacts',
+    'ns_of', 'obstacle_markers', 'odometry_msg', 'path_msg', 'pointcloud_from_contacts',
+    'pose_msg', 'rudder_from_msg', 'rudder_msg', 'state_from_ned', 'state_from_odometry',
+    'state_ned_msg', 'status_from_msg', 'status_msg', 'time_msg', 'waypoints_from_path',
+]
+
+FloatArray = npt.NDArray[np.float64]
+NedState = tuple[float, float, float, float, float]
+"""``(north, east, psi, v, r)`` in the model's units and signs."""
+
+_POINT_DTYPE = np.dtype({'names': ['range', 'bearing', 'x', 'y', 'z'],
+                         'formats': ['<f8', '<f8', '<f4', '<f4', '<f4'],
+                         'offsets': [0, 8, 16, 20, 24], 'itemsize': 28})
+_POINT_FIELDS = [PointField(name=n, offset=o, datatype=PointField.FLOAT64 if f == 'float64'
+                            else PointField.FLOAT32, count=1)
+                 for (n, f), o in zip(c.POINT_FIELDS, (0, 8, 16, 20, 24))]
+_STD_NAMES = [f.name for f in _POINT_FIELDS]
+_NP_OF_FIELD = {PointField.INT8: 'i1', PointField.UINT8: 'u1', PointField.INT16: 'i2',
+                PointField.UINT16: 'u2', PointField.INT32: 'i4', PointField.UINT32: 'u4',
+                PointField.FLOAT32: 'f4', PointField.FLOAT64: 'f8'}
+_LEVEL_OK = b'\x00'
+_LEVEL_ERROR = b'\x02'
+
+
+class ConvertError(ValueError):
+    """A message does not follow the contract; the text names the field and what was expected."""
+
+
+# -- time ------------------------------------------------------------------------------------
+
+def time_msg(ns: int) -> Time:
+    """``builtin_interfaces/Time`` for integer nanoseconds (see :func:`contract.stamp_ns`)."""
+    out = Time()
+    out.sec, out.nanosec = divmod(ns, 1_000_000_000)
+    return out
+
+
+def ns_of(stamp: Time) -> int:
+    """Integer nanoseconds of a stamp."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def clock_msg(ns: int) -> Clock:
+    """``/clock`` for simulation time ``ns``."""
+    out = Clock()
+    out.clock = time_msg(ns)
+    return out
+
+
+# -- vehicle state ---------------------------------------------------------------------------
+
+def state_ned_msg(t: float, x: Sequence[float], out: Float64MultiArray | None = None) -> Float64MultiArray:
+    """The lossless state message (layout :data:`contract.STATE_NED_FIELDS`)."""
+    out = out if out is not None else Float64MultiArray()
+    out.data = [t, x[0], x[1], x[2], x[3], x[4]]
+    return out
+
+
+def state_from_ned(msg: Float64MultiArray) -> tuple[float, NedState]:
+    """``(t, (north, east, psi, v, r))`` from :func:`state_ned_msg`; bit-exact."""
+    d = msg.data
+    if len(d) != len(c.STATE_NED_FIELDS):
+        raise ConvertError(f'{c.STATE_NED.name}: expected {len(c.STATE_NED_FIELDS)} values '
+                           f'{c.STATE_NED_FIELDS}, got {len(d)}')
+    return d[0], (d[1], d[2], d[3], d[4], d[5])
+
+
+def odometry_msg(ns: int, x: Sequence[float], speed: float, current: tuple[float, float] = (0.0, 0.0),
+                 out: Odometry | None = None) -> Odometry:
+    """REP-105 Odometry of state ``x`` at stamp ``ns``: pose in ``map`` (ENU), twist in ``base_link``.
+
+    ``speed`` is the surge through the water U_o [m/s]; ``current`` (north, east) [m/s] is added
+    so the twist is over ground, as REP-105 asks.
+    """
+    north, east, psi, v, r = x[0], x[1], x[2], x[3], x[4]
+    if out is None:
+        out = Odometry()
+        out.header.frame_id = c.FRAME_MAP
+        out.child_frame_id = c.FRAME_BASE
+    out.header.stamp = time_msg(ns)
+    pos = out.pose.pose.position
+    pos.x, pos.y = east, north
+    q = quaternion_from_enu_yaw(psi_to_enu_yaw(psi))
+    ori = out.pose.pose.orientation
+    ori.z, ori.w = q.z, q.w
+    cn, ce = current
+    if cn == 0.0 and ce == 0.0:
+        u_g, v_g = speed, v
+    else:
+        cos_p, sin_p = math.cos(psi), math.sin(psi)
+        u_g, v_g = speed + cn * cos_p + ce * sin_p, v - cn * sin_p + ce * cos_p
+    tw = out.twist.twist
+    tw.linear.x, tw.linear.y = u_g, -v_g
+    tw.angular.z = -r
+    return out
+
+
+def state_from_odometry(msg: Odometry, psi_near: float | None = None) -> tuple[int, NedState]:
+    """``(stamp ns, (north, east, psi, v, r))`` from any REP-105 Odometry.
+
+    psi comes from the quaternion, so it is exact only to round-off; ``psi_near`` (the previous
+    heading) unwraps it to the nearest turn. ``v`` is the over-ground sway (no current known).
+    """
+    p = msg.pose.pose.position
+    o = msg.pose.pose.orientation
+    psi = enu_yaw_to_psi(enu_yaw_from_quaternion(o.x, o.y, o.z, o.w))
+    if psi_near is not None:
+        psi += 2.0 * math.pi * round((psi_near - psi) / (2.0 * math.pi))
+    tw = msg.twist.twist
+    return ns_of(msg.header.stamp), (p.y, p.x, psi, -tw.linear.y, -tw.angular.z)
+
+
+def pose_msg(ns: int, x: Sequence[float], out: PoseStamped | None = None) -> PoseStamped:
+    """The vehicle pose in ``map`` for viewers."""
+    if out is None:
+        out = PoseStamped()
+        out.header.frame_id = c.FRAME_MAP
+    out.header.stamp = time_msg(ns)
+    out.pose.position.x, out.pose.position.y = x[1], x[0]
+    q = quaternion_from_enu_yaw(psi_to_enu_yaw(x[2]))
+    out.pose.orientation.z, out.pose.orientation.w = q.z, q.w
+    return out
+
+
+# -- sonar contacts --------------------------------------------------------------------------
+
+def pointcloud_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray,
+                             frame: str = c.FRAME_SONAR) -> PointCloud2:
+    """PointCloud2 of one ping (fields :data:`contract.POINT_FIELDS`), in return order."""
+    k = int(rng.shape[0])
+    pts = np.empty(k, dtype=_POINT_DTYPE)
+    angle = -bearing  # thesis + starboard -> REP-103 + port, exact
+    pts['range'] = rng
+    pts['bearing'] = angle
+    pts['x'] = rng * np.cos(angle)
+    pts['y'] = rng * np.sin(angle)
+    pts['z'] = 0.0
+    out = PointCloud2()
+    out.header.stamp = time_msg(ns)
+    out.header.frame_id = frame
+    out.height, out.width = 1, k
+    out.fields = _POINT_FIELDS
+    out.is_bigendian = False
+    out.point_step = _POINT_DTYPE.itemsize
+    out.row_step = out.point_step * k
+    out.data = pts.tobytes()
+    out.is_dense = True
+    return out
+
+
+def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
+    """``(range, bearing)`` (thesis sign) of a PointCloud2, from a remus-sonar or any driver.
+
+    Uses the ``range`` and ``bearing`` fields when present (exact); otherwise computes them from
+    ``x`` and ``y`` in the sonar frame. Raises :class:`ConvertError` naming what is missing.
+    """
+    if msg.is_bigendian:
+        raise ConvertError('PointCloud2: big-endian clouds are not supported')
+    fields = {f.name: f for f in msg.fields}
+    n = msg.width * msg.height
+    if n == 0:
+        return np.empty(0), np.empty(0)
+    if msg.point_step == _POINT_DTYPE.itemsize and [f.name for f in msg.fields] == _STD_NAMES \
+            and all(f.offset == g.offset and f.datatype == g.datatype for f, g in zip(msg.fields, _POINT_FIELDS)):
+        std = np.frombuffer(msg.data, dtype=_POINT_DTYPE, count=n)
+        return std['range'].astype(np.float64), -std['bearing']
+    have = [name for name in ('range', 'bearing', 'x', 'y') if name in fields]
+    try:
+        dtype = np.dtype({'names': have,
+                          'formats': ['<' + _NP_OF_FIELD[fields[h].datatype] for h in have],
+                          'offsets': [fields[h].offset for h in have], 'itemsize': msg.point_step})
+    except KeyError as exc:
+        raise ConvertError(f'PointCloud2: unsupported field datatype {exc}') from None
+    pts = np.frombuffer(msg.data, dtype=dtype, count=n)
+    if 'range' in fields and 'bearing' in fields:
+        return pts['range'].astype(np.float64), -pts['bearing'].astype(np.float64)
+    if 'x' in fields and 'y' in fields:
+        x = pts['x'].astype(np.float64)
+        y = pts['y'].astype(np.float64)
+        return np.hypot(x, y), -np.arctan2(y, x)
+    raise ConvertError(f"PointCloud2: expected fields 'range' and 'bearing' or 'x' and 'y', got {sorted(fields)}")
+
+
+def laserscan_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray, *, max_range: float,
+                            half_fov: float | None, increment: float = math.pi / 180.0,
+                            frame: str = c.FRAME_SONAR) -> LaserScan:
+    """LaserScan view of one ping: one beam per ``increment`` [rad], nearest return, +inf if none.
+
+    ``half_fov`` None means the full circle. Bearings are wrapped to (-pi, pi] for the view.
+    """
+    if half_fov is None:
+        angle_min, count = -math.pi, int(round(2.0 * math.pi / increment))
+    else:
+        count = int(round(2.0 * half_fov / increment)) + 1
+        angle_min = -half_fov
+    ranges = np.full(count, np.inf, dtype=np.float32)
+    if rng.size:
+        angle = np.mod(-bearing + np.pi, 2.0 * np.pi) - np.pi
+        k = np.rint((angle - angle_min) / increment).astype(np.intp)
+        if half_fov is None:
+            k %= count
+        ok = (k >= 0) & (k < count)
+        np.minimum.at(ranges, k[ok], rng[ok].astype(np.float32))
+    out = LaserScan()
+    out.header.stamp = time_msg(ns)
+    out.header.frame_id = frame
+    out.angle_min = angle_min
+    out.angle_max = angle_min + (count - 1) * increment
+    out.angle_increment = increment
+    out.range_min = 0.0
+    out.range_max = max_range
+    out.ranges = ranges.tolist()
+    return out
+
+
+def contacts_from_laserscan(msg: LaserScan) -> tuple[FloatArray, FloatArray]:
+    """``(range, bearing)`` (thesis sign) of every beam with a return in [range_min, range_max]."""
+    r = np.asarray(msg.ranges, dtype=np.float64)
+    k = np.flatnonzero(np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max))
+    angle = msg.angle_min + k * msg.angle_increment
+    return r[k], -angle
+
+
+# -- rudder, debug, acknowledgements -------------------------------------------------------
+
+def rudder_msg(ns: int, delta: float, out: JointState | None = None) -> JointState:
+    """The rudder command answering the state stamped ``ns``; ``delta`` [rad], thesis sign."""
+    if out is None:
+        out = JointState()
+        out.header.frame_id = c.FRAME_BASE
+        out.name = [c.RUDDER_JOINT]
+    out.header.stamp = time_msg(ns)
+    out.position = [delta]
+    return out
+
+
+def rudder_from_msg(msg: JointState) -> tuple[int, float]:
+    """``(stamp ns, delta)``; raises :class:`ConvertError` when there is no rudder joint."""
+    try:
+        i = list(msg.name).index(c.RUDDER_JOINT)
+        return ns_of(msg.header.stamp), float(msg.position[i])
+    except (ValueError, IndexError):
+        raise ConvertError(f"{c.RUDDER.name}: expected a joint named {c.RUDDER_JOINT!r} with a "
+                           f'position, got names {list(msg.name)}') from None
+
+
+def debug_msg(values: Sequence[float], out: Float64MultiArray | None = None) -> Float64MultiArray:
+    """Autopilot internals in the order :data:`contract.DEBUG_FIELDS`."""
+    out = out if out is not None else Float64MultiArray()
+    out.data = [float(v) for v in values]
+    return out
+
+
+def debug_from_msg(msg: Float64MultiArray) -> dict[str, float]:
+    """The debug values by name; raises :class:`ConvertError` on a wrong length."""
+    if len(msg.data) != len(c.DEBUG_FIELDS):
+        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(msg.data)}')
+    return dict(zip(c.DEBUG_FIELDS, msg.data))
+
+
+def ack_msg(ns: int, participant: str) -> Header:
+    """Lockstep acknowledgement of the state stamped ``ns`` by ``participant``."""
+    out = Header()
+    out.stamp = time_msg(ns)
+    out.frame_id = participant
+    return out
+
+
+# -- mission ---------------------------------------------------------------------------------
+
+def path_msg(start: tuple[float, float], waypoints: Sequence[tuple[float, float]]) -> Path:
+    """The mission Path: poses[0] = start, then the waypoints (NED in, ENU out, exact)."""
+    out = Path()
+    out.header.frame_id = c.FRAME_MAP
+    prev = start
+    for k, (north, east) in enumerate([start, *waypoints]):
+        p = PoseStamped()
+        p.header.frame_id = c.FRAME_MAP
+        p.pose.position.x, p.pose.position.y = east, north
+        if k > 0:
+            q = quaternion_from_enu_yaw(psi_to_enu_yaw(math.atan2(east - prev[1], north - prev[0])))
+            p.pose.orientation.z, p.pose.orientation.w = q.z, q.w
+        out.poses.append(p)
+        prev = (north, east)
+    return out
+
+
+def waypoints_from_path(msg: Path) -> tuple[tuple[float, float], list[tuple[float, float]]]:
+    """``(start, waypoints)`` NED from :func:`path_msg`; raises when there is no waypoint."""
+    pts = [(p.pose.position.y, p.pose.position.x) for p in msg.poses]
+    if len(pts) < 2:
+        raise ConvertError(f'{c.PATH.name}: expected the start and at least one waypoint, got {len(pts)} poses')
+    return pts[0], pts[1:]
+
+
+def obstacle_markers(names: Sequence[str], points: Sequence[FloatArray], spacing: float = 1.0) -> MarkerArray:
+    """One CUBE_LIST marker per obstacle (points NED shape (n, 2) in, ENU out)."""
+    out = MarkerArray()
+    for i, (name, pts) in enumerate(zip(names, points)):
+        m = Marker()
+        m.header.frame_id = c.FRAME_MAP
+        m.ns = 'obstacles'
+        m.id = i
+        m.type = Marker.CUBE_LIST
+        m.action = Marker.ADD
+        m.pose.orientation.w = 1.0
+        m.scale.x = m.scale.y = m.scale.z = spacing
+        m.color.r, m.color.g, m.color.b, m.color.a = 0.9, 0.3, 0.1, 0.8
+        m.text = name
+        m.points = [Point(x=float(e), y=float(n), z=0.0) for n, e in np.asarray(pts).reshape(-1, 2)]
+        out.markers.append(m)
+    return out
+
+
+def status_msg(state: str, waypoint: int, waypoints: int, t: float, reason: str = '') -> DiagnosticStatus:
+    """Mission status (keys :data:`contract.STATUS_KEYS`); level ERROR when aborted."""
+    if state not in c.MISSION_STATES:
+        raise ValueError(f'mission state must be one of {c.MISSION_STATES}, got {state!r}')
+    out = DiagnosticStatus()
+    out.level = _LEVEL_ERROR if state == 'aborted' else _LEVEL_OK
+    out.name = 'remus_mission'
+    out.message = state if not reason else f'{state}: {reason}'
+    out.values = [KeyValue(key=k, value=str(v)) for k, v in
+                  zip(c.STATUS_KEYS, (state, waypoint, waypoints, repr(t), reason))]
+    return out
+
+
+def status_from_msg(msg: DiagnosticStatus) -> dict[str, str]:
+    """Status values by key (missing keys are absent)."""
+    return {kv.key: kv.value for kv in msg.values}
