@@ -8,8 +8,12 @@ so the same numbers come out whichever way a run was made. Distances are metres,
 * collision: an obstacle point inside the hull rectangle (length x diameter, centred on the CG,
   aligned with the heading) at any logged state;
 * cross-track error per leg: perpendicular distance to the leg's line while that leg is active;
-* rudder reversals ("bangs", Chapter VI): changes between strictly positive and strictly
-  negative rudder, zeros skipped.
+* rudder reversals ("bangs", Chapter VI): changes between positive and negative rudder,
+  values within :data:`RUDDER_DEADBAND` of zero skipped (they are round-off around a zero
+  command, e.g. 1e-14 rad on a straight leg, and would otherwise be counted as bangs);
+* time at saturation: rows with the rudder at its limit, times the step;
+* psi_oa statistics: largest |psi_oa| and when, mean |psi_oa| while active, active time and
+  the number of avoidance episodes (maximal runs of steps with psi_oa != 0).
 """
 from __future__ import annotations
 
@@ -20,10 +24,13 @@ from typing import Any, Sequence
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ['RunMetrics', 'Track', 'clearance', 'collides', 'compute_metrics', 'cross_track_by_leg',
-           'rudder_reversals']
+__all__ = ['RUDDER_DEADBAND', 'RunMetrics', 'Track', 'avoidance_episodes', 'clearance', 'collides',
+           'compute_metrics', 'cross_track_by_leg', 'rudder_reversals']
 
 FloatArray = npt.NDArray[np.float64]
+
+RUDDER_DEADBAND = 1e-6
+"""[rad] (6e-5 deg): rudder values this close to zero carry no sign for the reversal count."""
 
 
 @dataclass(frozen=True)
@@ -60,10 +67,18 @@ class RunMetrics:
     psi_oa_max: float
     psi_oa_max_time: float | None
     psi_oa_active_fraction: float
+    saturated_time: float = 0.0
+    psi_oa_mean: float | None = None
+    psi_oa_active_time: float = 0.0
+    psi_oa_episodes: int = 0
+    psi_oa_first_time: float | None = None
+    nearest_obstacle: str | None = None
 
     def as_json(self) -> dict[str, Any]:
         """Plain JSON data; angles in degrees where the key says ``_deg``."""
         d = asdict(self)
+        mean = d.pop('psi_oa_mean')
+        d['psi_oa_mean_deg'] = None if mean is None else math.degrees(mean)
         d['waypoints'] = [{'index': i, 'time': t} for i, t in self.waypoints]
         d['clearance'] = list(self.clearance)
         d['obstacles'] = list(self.obstacles)
@@ -84,6 +99,8 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
     k = int(np.argmax(np.abs(psi_oa))) if len(psi_oa) else 0
     sat = np.abs(rudder) >= track.rudder_limit * (1.0 - 1e-9)
     steps = np.diff(pos, axis=0)
+    dt = float(t[1] - t[0]) if len(t) > 1 else 0.0
+    active = psi_oa != 0.0
     return RunMetrics(
         completed=completed,
         mission_time=float(reached[-1][1]) if completed and reached else None,
@@ -101,14 +118,28 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
         saturated_fraction=float(np.mean(sat)) if len(sat) else 0.0,
         psi_oa_max=float(np.abs(psi_oa[k])) if len(psi_oa) else 0.0,
         psi_oa_max_time=float(t[k]) if len(psi_oa) and psi_oa[k] != 0.0 else None,
-        psi_oa_active_fraction=float(np.mean(psi_oa != 0.0)) if len(psi_oa) else 0.0,
+        psi_oa_active_fraction=float(np.mean(active)) if len(psi_oa) else 0.0,
+        saturated_time=float(np.count_nonzero(sat)) * dt,
+        psi_oa_mean=float(np.mean(np.abs(psi_oa[active]))) if np.any(active) else None,
+        psi_oa_active_time=float(np.count_nonzero(active)) * dt,
+        psi_oa_episodes=avoidance_episodes(psi_oa),
+        psi_oa_first_time=float(t[np.argmax(active)]) if np.any(active) else None,
+        nearest_obstacle=track.obstacle_names[int(np.argmin(clear))] if clear else None,
     )
 
 
-def rudder_reversals(rudder: FloatArray) -> int:
-    """Sign changes of the rudder between strictly positive and strictly negative values."""
-    signs = np.sign(rudder[rudder != 0.0])
+def rudder_reversals(rudder: FloatArray, deadband: float = RUDDER_DEADBAND) -> int:
+    """Sign changes of the rudder [rad], skipping values with |rudder| <= ``deadband``."""
+    signs = np.sign(rudder[np.abs(rudder) > deadband])
     return int(np.count_nonzero(signs[1:] != signs[:-1]))
+
+
+def avoidance_episodes(psi_oa: FloatArray) -> int:
+    """Number of maximal runs of consecutive samples with psi_oa != 0."""
+    active = np.asarray(psi_oa) != 0.0
+    if active.size == 0:
+        return 0
+    return int(active[0]) + int(np.count_nonzero(active[1:] & ~active[:-1]))
 
 
 def clearance(pos: FloatArray, points: FloatArray, chunk: int = 4096) -> float:

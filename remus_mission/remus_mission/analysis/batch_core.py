@@ -38,6 +38,7 @@ import numpy.typing as npt
 
 from remus_autopilot.avoidance import bearing_weight, range_weight
 
+from ..metrics import RUDDER_DEADBAND
 from ..runner import COLUMNS
 from .fleet import Fleet, Structure
 
@@ -329,7 +330,7 @@ def _autopilot(st: Structure, x: dict[str, FloatArray], p: dict[str, FloatArray]
 def _accumulate(x: dict[str, FloatArray], p: dict[str, FloatArray], rudder: FloatArray,
                 reached: npt.NDArray[np.bool_]) -> None:
     """Per-run metrics of the row just logged (as metrics.compute_metrics counts them)."""
-    sign = np.sign(rudder)
+    sign = np.where(np.abs(rudder) > RUDDER_DEADBAND, np.sign(rudder), 0.0)
     flip = (sign != 0.0) & (x['last_sign'] != 0.0) & (sign != x['last_sign'])
     x['acc_rev'] = x['acc_rev'] + flip
     x['last_sign'] = np.where(sign != 0.0, sign, x['last_sign'])
