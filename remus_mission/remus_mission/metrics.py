@@ -8,9 +8,10 @@ so the same numbers come out whichever way a run was made. Distances are metres,
 * collision: an obstacle point inside the hull rectangle (length x diameter, centred on the CG,
   aligned with the heading) at any logged state;
 * cross-track error per leg: perpendicular distance to the leg's line while that leg is active;
-* rudder reversals ("bangs", Chapter VI): changes between positive and negative rudder,
-  values within :data:`RUDDER_DEADBAND` of zero skipped (they are round-off around a zero
-  command, e.g. 1e-14 rad on a straight leg, and would otherwise be counted as bangs);
+* rudder reversals ("bangs", Chapter VI): changes between strictly positive and strictly
+  negative rudder, zeros skipped (the definition the Octave reference figures use); also
+  reported with values within :data:`RUDDER_DEADBAND` of zero skipped, since round-off around a
+  zero command (e.g. 1e-14 rad on a straight leg) is counted as a bang by the plain definition;
 * time at saturation: rows with the rudder at its limit, times the step;
 * psi_oa statistics: largest |psi_oa| and when, mean |psi_oa| while active, active time and
   the number of avoidance episodes (maximal runs of steps with psi_oa != 0).
@@ -63,6 +64,7 @@ class RunMetrics:
     cte_max: tuple[float | None, ...]
     cte_rms: tuple[float | None, ...]
     rudder_reversals: int
+    rudder_reversals_deadband: int
     saturated_fraction: float
     psi_oa_max: float
     psi_oa_max_time: float | None
@@ -115,6 +117,7 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
                       for pts in track.obstacle_points),
         cte_max=cmax, cte_rms=crms,
         rudder_reversals=rudder_reversals(rudder),
+        rudder_reversals_deadband=rudder_reversals(rudder, RUDDER_DEADBAND),
         saturated_fraction=float(np.mean(sat)) if len(sat) else 0.0,
         psi_oa_max=float(np.abs(psi_oa[k])) if len(psi_oa) else 0.0,
         psi_oa_max_time=float(t[k]) if len(psi_oa) and psi_oa[k] != 0.0 else None,
@@ -128,7 +131,7 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
     )
 
 
-def rudder_reversals(rudder: FloatArray, deadband: float = RUDDER_DEADBAND) -> int:
+def rudder_reversals(rudder: FloatArray, deadband: float = 0.0) -> int:
     """Sign changes of the rudder [rad], skipping values with |rudder| <= ``deadband``."""
     signs = np.sign(rudder[np.abs(rudder) > deadband])
     return int(np.count_nonzero(signs[1:] != signs[:-1]))

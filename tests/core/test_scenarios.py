@@ -93,3 +93,14 @@ def test_scenarios_lists_the_builtins(capsys):
     listed = capsys.readouterr().out
     for name in CHAPTER_V:
         assert name in listed
+
+
+def test_unwrapped_appendix_bearing_misses_an_obstacle_once_the_heading_passes_180_deg():
+    _, _, thesis = _run('figure_eight_reversed', 'thesis')
+    _, _, corrected = _run('figure_eight_reversed', 'corrected')
+    s = load_scenario(find_scenario('figure_eight_reversed'),
+                      {'mode': 'thesis', 'sonar': {'wrap_bearing': True}})
+    wrapped = summarize(s, run(compile_scenario(s)))
+    assert thesis.collision and thesis.clearance[2] < 0.1
+    assert not corrected.collision and not wrapped.collision
+    assert wrapped.clearance[2] > 2.0
