@@ -7,6 +7,7 @@ from pathlib import Path
 
 from ..results import format_summary, json_ready, summarize, write_csv
 from ..runner import compile_scenario, run
+from ..analysis.runs import sidecar_path, write_sidecar
 from .common import add_scenario_arguments, check_writable, scenario_from_args
 
 HELP = 'run a scenario in-process (no ROS processes) and print its summary'
@@ -14,7 +15,8 @@ HELP = 'run a scenario in-process (no ROS processes) and print its summary'
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_scenario_arguments(parser)
-    parser.add_argument('--out', type=Path, metavar='FILE.csv', help='write the time series as CSV')
+    parser.add_argument('--out', type=Path, metavar='FILE.csv', help='write the time series as CSV, and the resolved scenario beside it '
+                             'as FILE.scenario.yaml (what remus-sim metrics/plot read)')
     parser.add_argument('--json', action='store_true', help='print the summary as one JSON object')
     parser.add_argument('--force', action='store_true', help='overwrite --out if it exists')
 
@@ -23,9 +25,11 @@ def main(args: argparse.Namespace) -> int:
     scenario = scenario_from_args(args)
     if args.out is not None:
         check_writable(args.out, args.force)
+        check_writable(sidecar_path(args.out), args.force)
     log = run(compile_scenario(scenario))
     if args.out is not None:
         write_csv(args.out, log.data)
+        write_sidecar(args.out, scenario)
     metrics = summarize(scenario, log)
     if args.json:
         doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json()}

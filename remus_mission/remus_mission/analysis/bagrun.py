@@ -1,0 +1,107 @@
+"""Read a recorded run back from an MCAP bag, through the topic contract.
+
+The state comes from :data:`~remus_msgs_py.contract.STATE_NED` (the model's doubles, lossless,
+layout ``STATE_NED_FIELDS``) and the autopilot's answer from
+:data:`~remus_msgs_py.contract.DEBUG` (``DEBUG_FIELDS``); rows are joined on the integer stamp
+:func:`~remus_msgs_py.contract.stamp_ns` of the state they belong to, so a row is a state and
+the command that answered it, as in the in-process log. The scenario is the resolved YAML the
+recorder stored in the bag's ``remus_sim`` metadata record (key ``scenario``).
+
+Messages are decoded with rclpy's ``deserialize_message`` when rclpy and std_msgs import, and
+otherwise with mcap_ros2's decoder for the schema text the bag layer rebuilds.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from remus_msgs_py.contract import DEBUG, DEBUG_FIELDS, STATE_NED, STATE_NED_FIELDS, stamp_ns
+
+from ..runner import COLUMNS
+from ..scenario import Scenario
+from .runs import Run, RunLoadError, scenario_from_yaml_text
+
+__all__ = ['load_bag_run']
+
+
+def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
+    """The :class:`~.runs.Run` recorded in the MCAP file ``path``; RunLoadError naming it."""
+    from ..bag import BagError, bag_info, iter_raw
+    try:
+        info = bag_info(path)
+        if scenario is None:
+            if not info.scenario:
+                raise RunLoadError(f'{path}: the bag has no scenario in its remus_sim metadata '
+                                   'record (pass --scenario)')
+            scenario = scenario_from_yaml_text(info.scenario, f'{path} (remus_sim scenario)')
+        names = {t.name for t in info.topics}
+        for topic in (STATE_NED, DEBUG):
+            if topic.name not in names:
+                raise RunLoadError(f'{path}: no {topic.name} topic ({topic.type}); recorded: '
+                                   f'{sorted(names)}')
+        decode = _decoder()
+        states: dict[int, Sequence[float]] = {}
+        answers: dict[int, Sequence[float]] = {}
+        for msg in iter_raw(path, [STATE_NED.name, DEBUG.name]):
+            data = decode(msg.type_name, msg.data)
+            if msg.topic == STATE_NED.name and len(data) == len(STATE_NED_FIELDS):
+                states[stamp_ns(data[0])] = data
+            elif msg.topic == DEBUG.name and len(data) == len(DEBUG_FIELDS):
+                answers[stamp_ns(data[0])] = data
+    except BagError as exc:
+        raise RunLoadError(str(exc)) from None
+    stamps = sorted(set(states) & set(answers))
+    if not stamps:
+        raise RunLoadError(f'{path}: no state on {STATE_NED.name} has an answer on {DEBUG.name}')
+    return _assemble(path, scenario, [states[s] for s in stamps], [answers[s] for s in stamps])
+
+
+def _assemble(path: Path, scenario: Scenario, states: list[Sequence[float]],
+              answers: list[Sequence[float]]) -> Run:
+    s = np.array(states, dtype=np.float64)
+    d = np.array(answers, dtype=np.float64)
+    sc = {name: s[:, i] for i, name in enumerate(STATE_NED_FIELDS)}
+    dc = {name: d[:, i] for i, name in enumerate(DEBUG_FIELDS)}
+    cols = {name: (sc[name] if name in sc else dc[name]) for name in COLUMNS}
+    for extra in ('sigma', 'psi_track', 'nearest_contact'):
+        cols[extra] = dc[extra]
+    reached = tuple((int(w), float(t)) for w, t, r in zip(dc['waypoint'], dc['t'], dc['reached'])
+                    if r != 0.0)
+    completed = bool(np.any(dc['complete'] != 0.0)) or (
+        bool(reached) and reached[-1][0] == len(scenario.waypoints) - 1)
+    return Run(scenario, cols, reached, completed, str(path))
+
+
+def _decoder() -> Callable[[str, bytes], Sequence[float]]:
+    """``decode(type_name, cdr) -> data`` for std_msgs/msg/Float64MultiArray messages."""
+    try:
+        from rclpy.serialization import deserialize_message
+        from std_msgs.msg import Float64MultiArray
+    except ImportError:
+        return _mcap_ros2_decoder()
+
+    def decode(type_name: str, cdr: bytes) -> Sequence[float]:
+        return list(deserialize_message(cdr, Float64MultiArray).data)
+    return decode
+
+
+def _mcap_ros2_decoder() -> Callable[[str, bytes], Sequence[float]]:
+    from mcap.records import Schema
+    from mcap_ros2.decoder import DecoderFactory
+
+    from ..bag import message_definition
+    factory = DecoderFactory()
+    cache: dict[str, Callable[[bytes], object]] = {}
+
+    def decode(type_name: str, cdr: bytes) -> Sequence[float]:
+        if type_name not in cache:
+            schema = Schema(id=1, name=type_name, encoding='ros2msg',
+                            data=message_definition(type_name).encode())
+            fn = factory.decoder_for('cdr', schema)
+            if fn is None:
+                raise RunLoadError(f'no CDR decoder for {type_name}')
+            cache[type_name] = fn
+        return list(cache[type_name](cdr).data)  # type: ignore[attr-defined]
+    return decode

@@ -1,0 +1,47 @@
+"""``remus-sim metrics RUN``: the metrics of a recorded (MCAP) or in-process (CSV) run."""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..analysis.report import format_metrics, metrics_document
+from ..analysis.runs import Run, RunLoadError, load_run, run_metrics
+from ..scenario import find_scenario, load_scenario
+
+HELP = 'metrics of a run: a bag (.mcap) or a CSV from remus-sim local --out'
+
+
+def add_run_argument(parser: argparse.ArgumentParser, name: str = 'run', nargs: str | None = None) -> None:
+    """``RUN`` and ``--scenario``, shared by metrics, plot and compare."""
+    parser.add_argument(name, type=Path, nargs=nargs, metavar='RUN',
+                        help='run file: .mcap bag (or rosbag2 directory) or .csv with its '
+                             '.scenario.yaml sidecar')
+    parser.add_argument('--scenario', default=None, metavar='SCENARIO',
+                        help='scenario name or YAML for a CSV without a sidecar (replaces the '
+                             "run's own)")
+
+
+def read_run(path: Path, scenario_arg: str | None) -> Run:
+    """load_run with ``--scenario`` resolved; RunLoadError becomes a one-line usage error."""
+    from . import UsageError
+    scenario = load_scenario(find_scenario(scenario_arg)) if scenario_arg else None
+    try:
+        return load_run(path, scenario=scenario)
+    except RunLoadError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_run_argument(parser)
+    parser.add_argument('--json', action='store_true', help='print one JSON object')
+
+
+def main(args: argparse.Namespace) -> int:
+    run = read_run(args.run, args.scenario)
+    m = run_metrics(run)
+    if args.json:
+        print(json.dumps(metrics_document(run, m)))
+    else:
+        print(format_metrics(run, m))
+    return 0
