@@ -114,7 +114,7 @@ def _convert(hint: Any, value: Any, source: str, path: str) -> Any:
         (inner,) = [a for a in typing.get_args(hint) if a is not type(None)]
         return _convert(inner, value, source, path)
     if dataclasses.is_dataclass(hint):
-        return build(hint, value, source, path)
+        return build(typing.cast(type, hint), value, source, path)
     if origin is tuple:
         return _convert_tuple(hint, value, source, path)
     if origin is typing.Literal:

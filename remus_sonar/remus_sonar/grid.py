@@ -24,7 +24,7 @@ SMALL = 256
 class Candidates(NamedTuple):
     """Point indices (ascending), their coordinates (shape (k,) each) and their bounding box."""
 
-    index: npt.NDArray[np.intp]
+    point: npt.NDArray[np.intp]
     north: FloatArray
     east: FloatArray
     box: tuple[float, float, float, float]
@@ -37,10 +37,10 @@ class Candidates(NamedTuple):
         return dn * dn + de * de > reach * reach
 
 
-def _candidates(index: npt.NDArray[np.intp], north: FloatArray, east: FloatArray) -> Candidates:
-    if len(index) == 0:
-        return Candidates(index, north, east, (math.inf, -math.inf, math.inf, -math.inf))
-    return Candidates(index, north, east, (float(north.min()), float(north.max()),
+def _candidates(point: npt.NDArray[np.intp], north: FloatArray, east: FloatArray) -> Candidates:
+    if len(point) == 0:
+        return Candidates(point, north, east, (math.inf, -math.inf, math.inf, -math.inf))
+    return Candidates(point, north, east, (float(north.min()), float(north.max()),
                                            float(east.min()), float(east.max())))
 
 

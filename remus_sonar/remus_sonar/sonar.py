@@ -67,7 +67,7 @@ class Contacts(NamedTuple):
         """A ping that saw nothing."""
         return Contacts(np.empty(0), np.empty(0), np.empty(0, dtype=np.intp))
 
-    def __len__(self) -> int:  # type: ignore[override]
+    def __len__(self) -> int:
         return int(self.range.shape[0])
 
 
@@ -120,15 +120,15 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     keep = np.flatnonzero(dist2 <= reach * reach)
     if keep.size == 0:
         return _NOTHING
-    idx = near.index[keep]
+    idx = near.point[keep]
     d_north, d_east = d_north[keep], d_east[keep]
     rng = np.sqrt(dist2[keep])
     brg = np.arctan2(d_east, d_north) - psi  # Appendix A: atan2(..) - psi
     if sonar.wrap_bearing:
         brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
     if sonar.apply_field_of_view:
-        keep = np.abs(brg) <= sonar.half_fov
-        idx, rng, brg = idx[keep], rng[keep], brg[keep]
+        in_fan = np.abs(brg) <= sonar.half_fov
+        idx, rng, brg = idx[in_fan], rng[in_fan], brg[in_fan]
     if sonar.range_resolution > 0.0:
         rng = _quantise(rng, sonar.range_resolution)
     if sonar.bearing_resolution > 0.0:
