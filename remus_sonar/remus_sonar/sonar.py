@@ -14,7 +14,7 @@ import math
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any, Mapping, NamedTuple
+from typing import Any, Mapping
 
 import numpy as np
 import numpy.typing as npt
@@ -51,8 +51,9 @@ class SonarParams:
                 raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
 
 
-class Contacts(NamedTuple):
-    """The returns of one ping, in obstacle-point order.
+@dataclass(frozen=True)
+class Contacts:
+    """The returns of one ping, in obstacle-point order; ``len()`` is the number of contacts.
 
     ``range`` [m] and ``bearing`` [rad, positive to starboard] have shape (k,); ``point`` holds
     the index of each contact's obstacle point (shape (k,), int).
