@@ -33,6 +33,10 @@ class AvoidanceTerm(NamedTuple):
     in_window: int
 
 
+NO_AVOIDANCE = AvoidanceTerm(0.0, 0)
+"""The term when no contact is in the window."""
+
+
 @dataclass(frozen=True)
 class Avoidance:
     """:class:`AvoidanceParams` compiled to radians, ready for :func:`avoidance_term`."""
@@ -89,7 +93,7 @@ def avoidance_term(av: Avoidance, rng: FloatArray, bearing: FloatArray) -> Avoid
     because it compares each return with the one before it.
     """
     if not av.enabled or rng.size == 0:
-        return AvoidanceTerm(0.0, 0)
+        return NO_AVOIDANCE
     w_range = range_weight(rng, av.a, av.b)
     w_bearing = bearing_weight(bearing * (180.0 / math.pi), av.center_deg, av.shape_deg)
     if av.appendix_increase_weight:
@@ -100,7 +104,7 @@ def avoidance_term(av: Avoidance, rng: FloatArray, bearing: FloatArray) -> Avoid
     window = weight >= av.threshold if av.inclusive else weight > av.threshold
     count = int(np.count_nonzero(window))
     if count == 0:
-        return AvoidanceTerm(0.0, 0)
+        return NO_AVOIDANCE
     signed = np.where(bearing[window] > 0.0, -weight[window], weight[window]) * av.max_heading
     total = float(np.cumsum(signed)[-1])  # sequential sum, as the appendix accumulates
     return AvoidanceTerm(total / count, count)  # Thesis eq. 48-50

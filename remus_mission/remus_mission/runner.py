@@ -70,8 +70,8 @@ def compile_scenario(s: Scenario) -> Simulation:
     ap = build_autopilot(s.autopilot, s.vehicle, (s.start.north, s.start.east),
                          [(w.north, w.east) for w in s.waypoints],
                          [w.watch_radius for w in s.waypoints])
-    sonar = Sonar.from_params(s.sonar, s.points)
-    reach = min(sonar.max_range, ap.avoidance.relevance_range)
+    reach = min(s.sonar.max_range, ap.avoidance.relevance_range)
+    sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0)
     model = linear_steering(s.vehicle)
     current = Current(s.current.north, s.current.east)
     stepper = make_stepper(s.dynamics.integrator, model, s.dt, substeps=s.dynamics.substeps,
@@ -93,14 +93,15 @@ def run(sim: Simulation) -> RunLog:
     next_ping = 0.0
     rows: list[tuple[float, ...]] = []
     reached: list[tuple[int, float]] = []
+    log_row, sonar, ap, reach = rows.append, sim.sonar, sim.autopilot, sim.sonar_reach
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
-            contacts = ping(sim.sonar, x.north, x.east, x.psi, sim.sonar_reach)
-            next_ping = t + sim.sonar.ping_period
-        cmd, state = step(sim.autopilot, x, state, contacts.range, contacts.bearing)
-        rows.append((t, x.north, x.east, x.psi, x.v, x.r, cmd.rudder, cmd.psi_oa, cmd.waypoint,
-                     cmd.cte, cmd.heading_error, cmd.in_window))
+            contacts = ping(sonar, x.north, x.east, x.psi, reach)
+            next_ping = t + sonar.ping_period
+        cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
+        log_row((t, x.north, x.east, x.psi, x.v, x.r, cmd.rudder, cmd.psi_oa, cmd.waypoint,
+                 cmd.cte, cmd.heading_error, cmd.in_window))
         if cmd.reached:
             reached.append((cmd.waypoint, t))
         if state.complete or i == sim.steps:

@@ -17,8 +17,6 @@ __all__ = ['Candidates', 'PointGrid']
 
 FloatArray = npt.NDArray[np.float64]
 _CACHE_LIMIT = 1024
-SMALL = 256
-"""Point sets this small are scanned whole (measured with bench/bench_core.py)."""
 
 
 class Candidates(NamedTuple):
@@ -66,12 +64,7 @@ class PointGrid:
         self.bounds = (int(ci.min()), int(ci.max()), int(cj.min()), int(cj.max()))
 
     def near(self, north: float, east: float, reach: float) -> Candidates:
-        """Points whose cell overlaps the square of half-side ``reach`` [m] around the sonar.
-
-        Below :data:`SMALL` points the grid costs more than it saves and every point is returned.
-        """
-        if len(self.north) <= SMALL:
-            return self.all
+        """Points whose cell overlaps the square of half-side ``reach`` [m] around the sonar."""
         lo_i, hi_i, lo_j, hi_j = self.bounds
         i0 = max(lo_i, math.floor((north - reach) / self.cell))
         i1 = min(hi_i, math.floor((north + reach) / self.cell))

@@ -86,14 +86,15 @@ class Sonar:
     grid: PointGrid
 
     @staticmethod
-    def from_params(params: SonarParams, points: FloatArray) -> 'Sonar':
+    def from_params(params: SonarParams, points: FloatArray, cell: float | None = None) -> 'Sonar':
         """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m]).
 
-        The points are indexed in a grid of cells a quarter of the sonar range wide.
+        The points are indexed in a grid of ``cell`` [m] squares: a quarter of the range the
+        pings will ask for works well (default: a quarter of the sonar's range).
         """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         grid = PointGrid(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
-                         params.max_range / 4.0)
+                         cell if cell is not None else params.max_range / 4.0)
         return Sonar(params.max_range, math.radians(params.field_of_view_deg) / 2.0,
                      math.radians(params.bearing_resolution_deg), params.range_resolution,
                      params.apply_field_of_view, params.wrap_bearing, params.ping_period, grid)
