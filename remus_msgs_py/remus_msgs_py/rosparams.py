@@ -52,7 +52,7 @@ def declare_mapping(node: Any, defaults: Mapping[str, Any], prefix: str) -> dict
     flat = flatten(defaults)
     values: dict[str, Any] = {}
     for name, default in flat.items():
-        full = f'{prefix}.{name}'
+        full = f'{prefix}.{name}' if prefix else name
         value = node.declare_parameter(full, default, desc).value
         if value is None and isinstance(default, list):
             value = []

@@ -12,11 +12,17 @@ from ..scenario import Scenario, find_scenario, load_scenario
 __all__ = ['add_scenario_arguments', 'check_writable', 'scenario_from_args']
 
 
-def add_scenario_arguments(parser: argparse.ArgumentParser) -> None:
-    """``SCENARIO``, ``--mode`` and ``--set`` for every subcommand that runs a scenario."""
+def add_scenario_arguments(parser: argparse.ArgumentParser, *, mode_flag: str = '--mode') -> None:
+    """``SCENARIO``, ``--mode`` and ``--set`` for every subcommand that runs a scenario.
+
+    ``mode_flag`` renames the thesis/corrected flag where ``--mode`` means something else
+    (``remus-sim run --scenario-mode``); :func:`scenario_from_args` reads it either way.
+    """
     parser.add_argument('scenario', nargs='?', default=None, metavar='SCENARIO',
                         help='built-in scenario name or YAML file (default: appendix_a, the Appendix A mission)')
-    parser.add_argument('--mode', choices=('thesis', 'corrected'), default=None,
+    dest = 'mode' if mode_flag == '--mode' else 'scenario_mode'
+    parser.set_defaults(_scenario_mode_dest=dest)
+    parser.add_argument(mode_flag, dest=dest, choices=('thesis', 'corrected'), default=None,
                         help="'thesis' reproduces Appendix A quirks included; 'corrected' fixes them "
                              "(default: the scenario's own mode, corrected if it names none)")
     parser.add_argument('--set', dest='overrides', action='append', default=[], metavar='KEY=VALUE',
@@ -43,8 +49,9 @@ def parse_overrides(items: list[str]) -> dict[str, Any]:
 def scenario_from_args(args: argparse.Namespace) -> Scenario:
     """Resolve the scenario named on the command line with ``--mode`` and ``--set``."""
     overrides = parse_overrides(args.overrides)
-    if args.mode is not None:
-        overrides['mode'] = args.mode
+    mode = getattr(args, getattr(args, '_scenario_mode_dest', 'mode'))
+    if mode is not None:
+        overrides['mode'] = mode
     return load_scenario(find_scenario(args.scenario), overrides)
 
 

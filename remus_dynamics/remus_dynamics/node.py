@@ -1,0 +1,305 @@
+"""``remus-dynamics``: integrates the steering model on rudder commands; owns simulation time.
+
+Publishes, per step i (stamp t_i = i dt): ``/clock``, the lossless NED state, the REP-105
+Odometry and the viewer pose (names and QoS from :mod:`remus_msgs_py.contract`). Two modes:
+
+* ``lockstep``: state i+1 is computed only once the rudder answering state i and an ack from
+  every name in ``lockstep.participants`` are in (:mod:`remus_msgs_py.lockstep`); deterministic.
+* ``realtime``: one step every ``dt / rate`` wall seconds, zero-order hold on the latest rudder.
+
+It stops stepping when the mission status says ``complete`` or ``aborted`` or after
+``duration``, and keeps spinning until it is stopped. A silent participant ends the node with
+exit code 3 and an error naming what is missing. This node does not use ``use_sim_time``: it is
+the clock.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from dataclasses import dataclass
+from typing import Any, Literal
+
+from rclpy.node import Node
+
+from remus_msgs_py import contract as c
+from remus_msgs_py.convert import (ConvertError, clock_msg, ns_of, odometry_msg, pose_msg,
+                                   rudder_from_msg, state_ned_msg, status_from_msg)
+from remus_msgs_py.lockstep import RUDDER_ANSWER, Await
+from remus_msgs_py.nodes import NodeExit, spin_node
+from remus_msgs_py.params import build, to_mapping
+from remus_msgs_py.qos import topic_profile
+from remus_msgs_py.rosparams import declare_mapping
+from diagnostic_msgs.msg import DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Odometry
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, Header
+
+from .integrators import make_stepper
+from .model import Current, VehicleState, linear_steering
+from .params import DynamicsParams, VehicleParams, default_vehicle_data
+
+__all__ = ['DynamicsNode', 'RunParams', 'main']
+
+
+@dataclass(frozen=True)
+class StartParams:
+    """Initial state: NED position [m], heading [deg], sway [m/s], yaw rate [rad/s]."""
+
+    north: float = 0.0
+    east: float = 0.0
+    psi_deg: float = 0.0
+    v: float = 0.0
+    r: float = 0.0
+
+
+@dataclass(frozen=True)
+class CurrentParams:
+    """Water current, NED [m/s]."""
+
+    north: float = 0.0
+    east: float = 0.0
+
+
+@dataclass(frozen=True)
+class LockstepParams:
+    """Lockstep handshake: extra ack ``participants``; wall-clock ``timeout`` per step [s],
+    ``startup_timeout`` for the peers to appear [s], ``resend_period`` [s]."""
+
+    participants: tuple[str, ...] = ()
+    timeout: float = 10.0
+    startup_timeout: float = 60.0
+    resend_period: float = 0.5
+
+
+@dataclass(frozen=True)
+class RunParams:
+    """Everything this node takes besides the vehicle: step, duration, start, mode and pacing."""
+
+    dt: float = 0.0625
+    duration: float = 1800.0
+    mode: Literal['lockstep', 'realtime'] = 'lockstep'
+    rate: float = 1.0
+    silence_timeout: float = 10.0
+    start: StartParams = StartParams()
+    current: CurrentParams = CurrentParams()
+    lockstep: LockstepParams = LockstepParams()
+    publish_clock: bool = True
+
+    def __post_init__(self) -> None:
+        if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
+            raise ValueError(f'dt, duration and rate must be > 0, got {self.dt}, {self.duration}, {self.rate}')
+
+
+class DynamicsNode(Node):
+    """The dynamics process; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__('remus_dynamics')
+        source = f'ROS parameters of {self.get_fully_qualified_name()}'
+        vehicle = build(VehicleParams, declare_mapping(self, default_vehicle_data(), 'vehicle'),
+                        source, 'vehicle')
+        dyn = build(DynamicsParams, declare_mapping(self, to_mapping(DynamicsParams()), 'dynamics'),
+                    source, 'dynamics')
+        self.p = build(RunParams, declare_mapping(self, to_mapping(RunParams()), ''), source)
+        self.model = linear_steering(vehicle)
+        self.current = Current(self.p.current.north, self.p.current.east)
+        self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
+                                    current=self.current)
+        self.steps = int(math.floor(self.p.duration / self.p.dt + 1e-9))
+        s = self.p.start
+        self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
+        self.memory: Any = None
+        self.step = 0
+        self.participants = frozenset(self.p.lockstep.participants)
+
+        self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
+        self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
+        self.odom_pub = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
+        self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
+        self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
+                                                   topic_profile(c.RUDDER))
+        self.ack_sub = self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK))
+        self.create_subscription(DiagnosticStatus, c.STATUS.name, self.on_status, topic_profile(c.STATUS))
+        self._ned = Float64MultiArray()
+        self._odom: Odometry | None = None
+        self._pose: PoseStamped | None = None
+
+        now = time.monotonic()
+        self.created_at = now
+        self.started = False
+        self.stopped = False
+        self.awaiting: Await | None = None
+        self.sent_at = now
+        self.last_send = now
+        self.delta = 0.0  # realtime: last rudder (zero-order hold)
+        self.delta_ns = -1
+        self.last_rudder_at = now
+        self.next_tick = now
+        self.ticked = False
+        self.bad_messages = 0
+        self.get_logger().info(
+            f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
+            + (f', ack participants {sorted(self.participants)}' if self.participants else '')
+            + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else ''))
+
+    # -- publishing ----------------------------------------------------------------------
+
+    def t(self) -> float:
+        """Simulation time of the current state, computed as the runner does (i * dt)."""
+        return self.step * self.p.dt
+
+    def publish_state(self) -> None:
+        """Publish the current state on every state topic (clock first, NED hot path next)."""
+        t = self.t()
+        ns = c.stamp_ns(t)
+        if self.p.publish_clock:
+            self.clock_pub.publish(clock_msg(ns))
+        self.ned_pub.publish(state_ned_msg(t, self.x, out=self._ned))
+        self._odom = odometry_msg(ns, self.x, self.model.speed, self.current, out=self._odom)
+        self.odom_pub.publish(self._odom)
+        self._pose = pose_msg(ns, self.x, out=self._pose)
+        self.pose_pub.publish(self._pose)
+        self.last_send = time.monotonic()
+
+    def send_step(self) -> None:
+        """Publish state i and start waiting for its answers (lockstep)."""
+        self.awaiting = Await.start(c.stamp_ns(self.t()), self.participants)
+        self.publish_state()
+        self.sent_at = self.last_send
+
+    # -- callbacks -----------------------------------------------------------------------
+
+    def on_rudder(self, msg: JointState) -> None:
+        try:
+            ns, delta = rudder_from_msg(msg)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        if self.p.mode == 'realtime':
+            if ns >= self.delta_ns:
+                self.delta, self.delta_ns = delta, ns
+            self.last_rudder_at = time.monotonic()
+            return
+        if self.awaiting is not None:
+            self.awaiting = self.awaiting.with_rudder(ns, delta)
+            self.advance_if_answered()
+
+    def on_ack(self, msg: Header) -> None:
+        if self.awaiting is not None:
+            self.awaiting = self.awaiting.with_ack(ns_of(msg.stamp), msg.frame_id)
+            self.advance_if_answered()
+
+    def on_status(self, msg: DiagnosticStatus) -> None:
+        state = status_from_msg(msg).get('state', '')
+        if state in ('complete', 'aborted') and not self.stopped:
+            self.stopped = True
+            self.get_logger().info(f'mission {msg.message} at t={self.t()} s; stopped stepping')
+
+    def advance_if_answered(self) -> None:
+        """Lockstep: integrate and publish the next state once every answer is in."""
+        aw = self.awaiting
+        if aw is None or not aw.done or self.stopped:
+            return
+        if self.step >= self.steps:
+            self.awaiting = None
+            self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')
+            return
+        assert aw.delta is not None
+        self.x, self.memory = self.stepper(self.x, self.memory, aw.delta)
+        self.step += 1
+        self.send_step()
+
+    # -- wall clock ----------------------------------------------------------------------
+
+    def poll_timeout(self) -> float:
+        if self.p.mode == 'realtime' and self.started and not self.stopped:
+            return max(0.0, min(0.1, self.next_tick - time.monotonic()))
+        return 0.1
+
+    def poll(self) -> None:
+        now = time.monotonic()
+        if not self.started:
+            missing = self.missing_peers()
+            if not missing:
+                self.started = True
+                self.get_logger().info('all peers present; starting')
+                if self.p.mode == 'lockstep':
+                    self.send_step()
+                else:
+                    self.next_tick = now
+                    self.last_rudder_at = now
+            elif now - self.created_at > self.p.lockstep.startup_timeout:
+                raise NodeExit(3, f'gave up after {self.p.lockstep.startup_timeout:g} s waiting for '
+                               + '; '.join(missing))
+            return
+        if self.stopped:
+            return
+        if self.p.mode == 'realtime':
+            self.realtime_tick(now)
+            return
+        if self.awaiting is None:
+            return
+        if now - self.sent_at > self.p.lockstep.timeout:
+            raise NodeExit(3, self.silence_message(self.awaiting, now - self.sent_at))
+        if now - self.last_send > self.p.lockstep.resend_period:
+            self.publish_state()
+
+    def realtime_tick(self, now: float) -> None:
+        """Realtime: the first tick publishes the initial state, every later one integrates first."""
+        if now - self.last_rudder_at > self.p.silence_timeout:
+            raise NodeExit(3, f'no rudder command on {self.rudder_sub.topic_name} for '
+                              f'{now - self.last_rudder_at:.1f} s (is remus-autopilot running?)')
+        if now < self.next_tick:
+            return
+        if self.ticked:
+            if self.step >= self.steps:
+                self.stopped = True
+                self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')
+                return
+            self.x, self.memory = self.stepper(self.x, self.memory, self.delta)
+            self.step += 1
+        self.ticked = True
+        self.publish_state()
+        period = self.p.dt / self.p.rate
+        self.next_tick += period
+        if now - self.next_tick > 1.0:
+            self.get_logger().warning(f'{now - self.next_tick:.1f} s behind the wall clock; re-anchoring')
+            self.next_tick = now + period
+
+    def missing_peers(self) -> list[str]:
+        """What the first step still waits for (empty: start)."""
+        missing = []
+        if self.ned_pub.get_subscription_count() < 1:
+            missing.append(f'a subscriber on {self.ned_pub.topic_name} (remus-sonar / remus-autopilot)')
+        if self.count_publishers(self.rudder_sub.topic_name) < 1:
+            missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
+        if self.p.mode == 'lockstep' and self.participants:
+            have = self.count_publishers(self.ack_sub.topic_name)
+            if have < len(self.participants):
+                missing.append(f'{len(self.participants)} ack publishers on {self.ack_sub.topic_name} '
+                               f'(participants {sorted(self.participants)}), found {have}')
+        return missing
+
+    def silence_message(self, aw: Await, waited: float) -> str:
+        parts = []
+        if RUDDER_ANSWER in aw.pending:
+            parts.append(f'no rudder command on {self.rudder_sub.topic_name} (remus-autopilot; it '
+                         'waits for the sonar contacts when a ping is due)')
+        acks = sorted(aw.pending - {RUDDER_ANSWER})
+        if acks:
+            parts.append(f'no ack on {self.ack_sub.topic_name} from {", ".join(acks)}')
+        return (f'lockstep stalled at t={self.t()} s (step {self.step}) for {waited:.1f} s: '
+                + '; '.join(parts))
+
+    def _bad(self, exc: Exception) -> None:
+        self.bad_messages += 1
+        if self.bad_messages <= 5:
+            self.get_logger().warning(f'dropped a bad message: {exc}')
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console script ``remus-dynamics``."""
+    sys.exit(spin_node(DynamicsNode, args))

@@ -1,0 +1,138 @@
+"""``remus-sim run``: run a scenario through the ROS 2 node suite, one OS process per node.
+
+Starts remus-mission, remus-autopilot, remus-sonar and remus-dynamics (``--no-<node>`` leaves
+one out so you can start your own), on a domain id of its own with localhost-only discovery,
+waits for the mission to end, stops everything, and prints the same summary as ``remus-sim
+local`` (the same JSON with ``--json``). Everything goes into the run folder.
+
+Exit codes: 0 mission completed without collision; 1 mission not completed or collision;
+3 a process failed (the tail of its log is printed); 130 interrupted; 2 bad input.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+from ..launch.domain import acquire_domain
+from ..launch.node_params import NODE_NAMES
+from ..launch.orchestrate import RunPlan, execute, failure_report, summarize_run
+from ..launch.procs import ProcessSpec
+from ..launch.runfolder import make_run_dir
+from ..results import format_summary, json_ready
+from . import UsageError
+from .common import add_scenario_arguments, scenario_from_args
+
+__all__ = ['EXTRA_PROCESS_HOOKS', 'HELP', 'add_arguments', 'main']
+
+HELP = 'run a scenario through the ROS 2 nodes (one process each) and print its summary'
+
+EXTRA_PROCESS_HOOKS: list[Any] = []
+"""Callables ``hook(args, run_dir) -> list[ProcessSpec]`` adding processes to a run (the place
+for ``--record``: give the recorder spec ``participant='recorder'`` and the dynamics waits for
+its acks). Register them in :func:`add_arguments` of the module that adds the flag."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    add_scenario_arguments(parser, mode_flag='--scenario-mode')
+    parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
+                        help='lockstep: deterministic, as fast as the middleware allows (default); '
+                             'realtime: paced by the wall clock')
+    parser.add_argument('--rate', type=float, default=1.0,
+                        help='realtime rate factor, 1.0 = real time (default 1.0)')
+    parser.add_argument('--domain-id', type=int, default=None, metavar='N',
+                        help='ROS domain id (default: a free one, held for the run)')
+    parser.add_argument('--json', action='store_true', help='print the summary as one JSON object')
+    parser.add_argument('--run-dir', type=Path, default=None, metavar='DIR',
+                        help='run folder (default: runs/<timestamp>-<scenario>/)')
+    parser.add_argument('--force', action='store_true', help='reuse a non-empty --run-dir')
+    parser.add_argument('--timeout', type=float, default=10.0, metavar='S',
+                        help='seconds a participant may stay silent before the run fails (default 10)')
+    parser.add_argument('--cpu', type=int, action='append', default=None, metavar='N',
+                        help='pin every node to CPU N (repeatable; default: no pinning)')
+    parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
+                        help='fail the run after S wall-clock seconds')
+    for name in NODE_NAMES:
+        parser.add_argument(f'--no-{name}', dest=f'no_{name}', action='store_true',
+                            help=f'do not start remus-{name} (start your own in its place)')
+
+
+def _progress_printer(stream: Any) -> Any:
+    def show(p: dict[str, Any], wall: float) -> None:
+        t = float(p.get('t', 0.0))
+        rtf = t / wall if wall > 0 else 0.0
+        near = p.get('nearest_contact')
+        near_s = f'{near:.1f} m' if isinstance(near, (int, float)) and math.isfinite(near) else '-'
+        stream.write(f"\r  t={t:8.2f} s  {rtf:6.1f}x real time  waypoint {int(p.get('waypoint', 0)) + 1} "
+                     f"of {p.get('waypoints', '?')}  nearest contact {near_s}   ")
+        stream.flush()
+    return show
+
+
+def main(args: argparse.Namespace) -> int:
+    scenario = scenario_from_args(args)
+    if args.rate <= 0.0:
+        raise UsageError(f'--rate must be > 0, got {args.rate}')
+    if args.timeout <= 0.0:
+        raise UsageError(f'--timeout must be > 0 s, got {args.timeout}')
+    if args.domain_id is not None and not 0 <= args.domain_id <= 232:
+        raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
+    try:
+        run_dir = make_run_dir(scenario.name, args.run_dir, force=args.force)
+    except FileExistsError as exc:
+        raise UsageError(str(exc)) from None
+    try:
+        lock = acquire_domain(args.domain_id)
+    except RuntimeError as exc:
+        raise UsageError(str(exc)) from None
+    nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
+    extra: list[ProcessSpec] = []
+    for hook in EXTRA_PROCESS_HOOKS:
+        extra.extend(hook(args, run_dir))
+    plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
+                   rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
+                   cpus=tuple(args.cpu) if args.cpu else None, wall_limit=args.wall_limit)
+    tty = sys.stderr.isatty()
+    if not args.json:
+        print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
+              + (f' at {args.rate}x' if args.mode == 'realtime' else '') + ')', file=sys.stderr)
+    if 'mission' not in nodes:
+        print('no mission node: the run ends with Ctrl-C or when a node exits', file=sys.stderr)
+    try:
+        result = execute(plan, progress=_progress_printer(sys.stderr) if tty else None)
+    finally:
+        lock.release()
+    if tty:
+        sys.stderr.write('\r' + ' ' * 78 + '\r')
+    run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
+                'rate': args.rate, 'wall': result.wall, 'exit_codes': result.exit_codes,
+                'failed': result.failed, 'message': result.message}
+    if result.interrupted:
+        _write_summary(run_dir, {'run': run_info})
+        print('remus-sim run: interrupted; every node stopped', file=sys.stderr)
+        return 130
+    if not result.ok or result.outcome is None:
+        _write_summary(run_dir, {'run': run_info})
+        print(failure_report(result, run_dir), file=sys.stderr)
+        return 3
+    metrics = summarize_run(scenario, run_dir, result.outcome)
+    doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json()}
+    states = int(result.outcome.get('states', 0))
+    run_info['steps_per_s'] = states / result.wall if result.wall > 0 else None
+    _write_summary(run_dir, {**doc, 'run': run_info})
+    if args.json:
+        print(json.dumps(json_ready(doc)))
+    else:
+        print(format_summary(scenario, metrics))
+        print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
+    return 0 if metrics.completed and not metrics.collision else 1
+
+
+def _write_summary(run_dir: Path, doc: dict[str, Any]) -> None:
+    tmp = run_dir / 'summary.json.tmp'
+    tmp.write_text(json.dumps(json_ready(doc), indent=2), encoding='utf-8')
+    os.replace(tmp, run_dir / 'summary.json')

@@ -1,0 +1,5 @@
+"""The ``remus-sim run`` launcher: node parameters, child processes, lockstep orchestration, run folders.
+
+No rclpy here: the launcher supervises processes and reads the run folder the mission node
+writes; only the nodes speak ROS.
+"""

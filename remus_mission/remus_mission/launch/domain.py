@@ -1,0 +1,61 @@
+"""Pick a ROS domain id no other remus-sim run on this machine is using.
+
+Each run holds an exclusive ``flock`` on ``<tmp>/remus-sim-domain-<id>.lock`` for its lifetime;
+the lock vanishes with the process, so a crashed run never blocks an id. Ids 1..100 are used
+(all safe with localhost-only discovery).
+"""
+from __future__ import annotations
+
+import fcntl
+import os
+import tempfile
+from pathlib import Path
+from typing import IO
+
+__all__ = ['DomainLock', 'acquire_domain']
+
+FIRST, LAST = 1, 100
+
+
+class DomainLock:
+    """A held domain id; :meth:`release` (or process exit) frees it."""
+
+    def __init__(self, domain_id: int, handle: IO[str] | None) -> None:
+        self.domain_id = domain_id
+        self._handle = handle
+
+    def release(self) -> None:
+        if self._handle is not None:
+            self._handle.close()
+            self._handle = None
+
+
+def _try(domain_id: int) -> IO[str] | None:
+    path = Path(tempfile.gettempdir()) / f'remus-sim-domain-{domain_id}.lock'
+    handle = open(path, 'a', encoding='utf-8')
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        return None
+    return handle
+
+
+def acquire_domain(requested: int | None = None) -> DomainLock:
+    """Lock ``requested`` (raises RuntimeError if another run holds it) or the first free id.
+
+    The search starts at an id derived from our pid, so concurrent launches rarely collide.
+    """
+    if requested is not None:
+        handle = _try(requested)
+        if handle is None:
+            raise RuntimeError(f'domain id {requested} is in use by another remus-sim run')
+        return DomainLock(requested, handle)
+    span = LAST - FIRST + 1
+    offset = os.getpid() % span
+    for k in range(span):
+        domain_id = FIRST + (offset + k) % span
+        handle = _try(domain_id)
+        if handle is not None:
+            return DomainLock(domain_id, handle)
+    raise RuntimeError(f'every domain id {FIRST}..{LAST} is held by another remus-sim run')

@@ -1,0 +1,66 @@
+"""Per-node ROS parameters from one resolved scenario, written as ``--params-file`` YAML.
+
+The launcher resolves the scenario once and gives each node exactly what it needs, under the
+dotted names the node declares (see each package's ``node.py``), so the lower packages never
+import :mod:`remus_mission`.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Literal, Sequence
+
+import yaml
+
+from remus_msgs_py.params import to_mapping
+from remus_msgs_py.rosparams import params_file
+
+from ..scenario import Scenario
+
+__all__ = ['NODE_NAMES', 'node_parameters', 'write_params_files']
+
+NODE_NAMES = ('dynamics', 'sonar', 'autopilot', 'mission')
+Mode = Literal['lockstep', 'realtime']
+
+
+def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mode, rate: float,
+                    participants: Sequence[str], timeout: float) -> dict[str, dict[str, Any]]:
+    """Nested parameter mappings for each node in :data:`NODE_NAMES`.
+
+    ``participants`` are the lockstep ack names the dynamics waits for (the mission node's
+    ``mission`` when it is started, plus e.g. a recorder's); ``timeout`` [s] is the silence
+    timeout (the autopilot's contacts timeout is half of it, so it reports first).
+    """
+    vehicle = to_mapping(s.vehicle)
+    pts = s.points
+    return {
+        'dynamics': {
+            'vehicle': vehicle, 'dynamics': to_mapping(s.dynamics),
+            'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate,
+            'silence_timeout': timeout,
+            'start': to_mapping(s.start), 'current': to_mapping(s.current),
+            'lockstep': {'participants': list(participants), 'timeout': timeout},
+        },
+        'sonar': {
+            'use_sim_time': True, 'sonar': to_mapping(s.sonar),
+            'obstacles': {'north': [float(v) for v in pts[:, 0]], 'east': [float(v) for v in pts[:, 1]]},
+        },
+        'autopilot': {
+            'use_sim_time': True, 'autopilot': to_mapping(s.autopilot), 'vehicle': vehicle,
+            'mode': mode, 'ping_period': s.sonar.ping_period, 'contacts_timeout': timeout / 2.0,
+            'watch_radius': [-1.0 if w.watch_radius is None else w.watch_radius for w in s.waypoints],
+        },
+        'mission': {
+            'use_sim_time': True, 'scenario': str(scenario_file), 'run_dir': str(run_dir),
+            'mode': mode, 'ack': 'mission' in participants,
+        },
+    }
+
+
+def write_params_files(params: dict[str, dict[str, Any]], folder: Path) -> dict[str, Path]:
+    """Write ``<node>.params.yaml`` for each node into ``folder``; return the paths."""
+    out = {}
+    for name, mapping in params.items():
+        path = folder / f'{name}.params.yaml'
+        path.write_text(yaml.safe_dump(params_file('/**', mapping), sort_keys=True), encoding='utf-8')
+        out[name] = path
+    return out

@@ -1,0 +1,172 @@
+"""One run of the node suite: write the run folder, start every process, watch, stop, report.
+
+The launcher is not a ROS participant. It learns the outcome from the files the mission node
+writes into the run folder (``progress.json`` while running, ``trajectory.csv`` and
+``mission.json`` at the end) and from its children's exit codes: the run succeeds when
+``mission.json`` appears, and fails as soon as any required process exits before that.
+"""
+from __future__ import annotations
+
+import json
+import shutil
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable, Literal
+
+import yaml
+
+from ..metrics import RunMetrics
+from ..results import read_csv, summarize_columns
+from ..scenario import Scenario, resolved_mapping
+from .node_params import NODE_NAMES, node_parameters, write_params_files
+from .procs import Child, ProcessSpec, child_env, start, stop_all, tail
+
+__all__ = ['RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs', 'summarize_run']
+
+Mode = Literal['lockstep', 'realtime']
+
+
+@dataclass(frozen=True)
+class RunPlan:
+    """What to run. ``nodes`` are the suite's nodes to start (a subset of NODE_NAMES); ``extra``
+    are further processes (the recorder, a user's replacement node) whose ``participant`` names
+    the dynamics waits for in lockstep. ``cpus`` pins every child; ``wall_limit`` [s] fails a
+    run that takes longer."""
+
+    scenario: Scenario
+    run_dir: Path
+    domain_id: int
+    mode: Mode = 'lockstep'
+    rate: float = 1.0
+    nodes: tuple[str, ...] = NODE_NAMES
+    extra: tuple[ProcessSpec, ...] = ()
+    timeout: float = 10.0
+    cpus: tuple[int, ...] | None = None
+    wall_limit: float | None = None
+    node_args: dict[str, tuple[str, ...]] = field(default_factory=dict)
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """How a run ended. ``failed`` names the process that died or stalled (None: none did)."""
+
+    ok: bool
+    outcome: dict[str, Any] | None
+    failed: str | None
+    message: str
+    exit_codes: dict[str, int | None]
+    wall: float
+    interrupted: bool = False
+
+
+def console_command(name: str) -> str:
+    """The console script ``name`` next to this Python (the venv), else from PATH."""
+    local = Path(sys.executable).parent / name
+    if local.exists():
+        return str(local)
+    found = shutil.which(name)
+    if found is None:
+        raise FileNotFoundError(f'console command {name!r} not found next to {sys.executable} or on PATH')
+    return found
+
+
+def participants(plan: RunPlan) -> list[str]:
+    """Lockstep ack names the dynamics waits for."""
+    if plan.mode != 'lockstep':
+        return []
+    names = ['mission'] if 'mission' in plan.nodes else []
+    return names + [p.participant for p in plan.extra if p.participant]
+
+
+def node_specs(plan: RunPlan) -> list[ProcessSpec]:
+    """Write the resolved scenario and the params files; the suite's process specs (dynamics last)."""
+    scenario_file = plan.run_dir / 'scenario.yaml'
+    scenario_file.write_text(yaml.safe_dump(resolved_mapping(plan.scenario), sort_keys=False),
+                             encoding='utf-8')
+    params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
+                             mode=plan.mode, rate=plan.rate, participants=participants(plan),
+                             timeout=plan.timeout)
+    files = write_params_files(params, plan.run_dir)
+    order = [n for n in ('mission', 'autopilot', 'sonar', 'dynamics') if n in plan.nodes]
+    return [ProcessSpec(n, (console_command(f'remus-{n}'), '--ros-args', '--params-file', str(files[n]),
+                            *plan.node_args.get(n, ())))
+            for n in order]
+
+
+def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] | None = None,
+            poll: float = 0.05) -> RunResult:
+    """Run ``plan`` to its end; always stops every child before returning."""
+    specs = node_specs(plan)
+    specs = [*[s for s in specs if s.name != 'dynamics'], *plan.extra,
+             *[s for s in specs if s.name == 'dynamics']]
+    env = child_env(plan.domain_id)
+    children: list[Child] = []
+    t0 = time.monotonic()
+    mission_file = plan.run_dir / 'mission.json'
+    progress_file = plan.run_dir / 'progress.json'
+    failed: str | None = None
+    message = ''
+    outcome: dict[str, Any] | None = None
+    interrupted = False
+    next_progress = 0.0
+    try:
+        for spec in specs:
+            children.append(start(spec, env, plan.run_dir, plan.cpus))
+        while True:
+            if mission_file.exists():
+                outcome = json.loads(mission_file.read_text(encoding='utf-8'))
+                break
+            dead = [ch for ch in children if ch.spec.required and ch.returncode() is not None]
+            if dead:
+                ch = dead[0]
+                failed = ch.name
+                message = f'{ch.name} exited with code {ch.returncode()} before the mission ended'
+                break
+            now = time.monotonic()
+            if plan.wall_limit is not None and now - t0 > plan.wall_limit:
+                failed = 'launcher'
+                message = f'the run took longer than {plan.wall_limit:g} s'
+                break
+            if progress is not None and now >= next_progress:
+                next_progress = now + 0.5
+                try:
+                    progress(json.loads(progress_file.read_text(encoding='utf-8')), now - t0)
+                except (OSError, ValueError):
+                    pass
+            time.sleep(poll)
+    except KeyboardInterrupt:
+        interrupted = True
+        message = 'interrupted'
+    finally:
+        stop_all(children)
+    wall = time.monotonic() - t0
+    codes = {ch.name: ch.returncode() for ch in children}
+    if failed is None and not interrupted:
+        bad = [n for n, rc in codes.items() if rc not in (0,)]
+        if bad:
+            failed = bad[0]
+            message = f'{bad[0]} exited with code {codes[bad[0]]} when stopped'
+    ok = failed is None and not interrupted and outcome is not None
+    return RunResult(ok, outcome, failed, message, codes, wall, interrupted)
+
+
+def summarize_run(s: Scenario, run_dir: Path, outcome: dict[str, Any]) -> RunMetrics:
+    """The run's metrics from the mission node's trajectory, as ``remus-sim local`` computes them."""
+    cols = read_csv(run_dir / 'trajectory.csv')
+    reached = [(int(j), float(t)) for j, t in outcome['reached']]
+    return summarize_columns(s, cols, reached, bool(outcome['completed']))
+
+
+def failure_report(result: RunResult, run_dir: Path, lines: int = 20) -> str:
+    """The failure line and the tail of the failed process's log."""
+    out = [f'run failed: {result.message}']
+    if result.failed and (run_dir / f'{result.failed}.log').exists():
+        out.append(f'--- last lines of {run_dir / (result.failed + ".log")} ---')
+        out.append(tail(run_dir / f'{result.failed}.log', lines))
+    return '\n'.join(out)
+
+
+__all__ += ['failure_report', 'participants']
+

@@ -1,0 +1,125 @@
+"""Child processes of a run: how they are started, watched and stopped.
+
+Each node is its own OS process in its own process group (a new session), with the full
+environment (the ROS wheels' ``LD_LIBRARY_PATH`` and ``_ROS_WHEELS_BOOTSTRAP_COMPLETE`` kept),
+``ROS_DOMAIN_ID`` set and discovery limited to localhost; stdout and stderr go to the node's log
+file in the run folder. Stopping sends SIGINT to the group, then SIGTERM, then SIGKILL, each
+after a deadline, and only ever to the groups this launcher started.
+"""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import IO, Mapping, Sequence
+
+__all__ = ['Child', 'ProcessSpec', 'child_env', 'start', 'stop_all', 'tail']
+
+
+@dataclass(frozen=True)
+class ProcessSpec:
+    """One process of a run: ``name`` (log file ``<name>.log``), its argv and extra env.
+
+    ``participant`` is the lockstep ack name it answers with (the dynamics waits for it), or
+    None. ``required`` processes end the run when they exit; the recorder and user extras can
+    set it to taste.
+    """
+
+    name: str
+    argv: tuple[str, ...]
+    env: Mapping[str, str] = field(default_factory=dict)
+    participant: str | None = None
+    required: bool = True
+
+
+@dataclass
+class Child:
+    """A started process and its log."""
+
+    spec: ProcessSpec
+    popen: subprocess.Popen[bytes]
+    log_path: Path
+    log: IO[bytes]
+
+    @property
+    def name(self) -> str:
+        return self.spec.name
+
+    def returncode(self) -> int | None:
+        return self.popen.poll()
+
+
+def child_env(domain_id: int, base: Mapping[str, str] | None = None) -> dict[str, str]:
+    """The environment every child gets: ours (library paths included) plus isolation."""
+    env = dict(os.environ if base is None else base)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+def start(spec: ProcessSpec, env: Mapping[str, str], log_dir: Path,
+          cpus: Sequence[int] | None = None) -> Child:
+    """Start ``spec`` in its own session with output to ``log_dir/<name>.log``.
+
+    ``cpus`` pins the child (and what it execs) to those CPUs.
+    """
+    log_path = log_dir / f'{spec.name}.log'
+    log = open(log_path, 'ab')
+    full_env = {**env, **spec.env}
+
+    def pin() -> None:
+        if cpus:
+            os.sched_setaffinity(0, set(cpus))
+
+    popen = subprocess.Popen(list(spec.argv), stdin=subprocess.DEVNULL, stdout=log,
+                             stderr=subprocess.STDOUT, env=full_env, start_new_session=True,
+                             preexec_fn=pin if cpus else None)
+    return Child(spec, popen, log_path, log)
+
+
+def _signal_group(child: Child, sig: signal.Signals) -> None:
+    if child.popen.poll() is not None:
+        return
+    try:
+        os.killpg(child.popen.pid, sig)  # the group this launcher created for the child
+    except ProcessLookupError:
+        pass
+
+
+def stop_all(children: Sequence[Child], *, int_deadline: float = 5.0, term_deadline: float = 3.0) -> None:
+    """SIGINT every child's group; SIGTERM what is left after ``int_deadline`` s; then SIGKILL.
+
+    Returns when every child has been reaped. Groups are signalled again at each stage, so a
+    grandchild that outlived its parent is not left behind.
+    """
+    for sig, deadline in ((signal.SIGINT, int_deadline), (signal.SIGTERM, term_deadline),
+                          (signal.SIGKILL, 5.0)):
+        live = [ch for ch in children if ch.popen.poll() is None]
+        if not live:
+            break
+        for ch in live:
+            _signal_group(ch, sig)
+        end = time.monotonic() + deadline
+        while time.monotonic() < end and any(ch.popen.poll() is None for ch in live):
+            time.sleep(0.02)
+    for ch in children:
+        try:
+            os.killpg(ch.popen.pid, signal.SIGKILL)  # leftovers in the child's own group, if any
+        except (ProcessLookupError, PermissionError):
+            pass
+        ch.popen.wait()
+        ch.log.close()
+
+
+def tail(path: Path, lines: int = 20) -> str:
+    """The last ``lines`` lines of a log file (empty if it does not exist)."""
+    try:
+        text = path.read_text(encoding='utf-8', errors='replace')
+    except OSError:
+        return ''
+    return '\n'.join(text.splitlines()[-lines:])

@@ -1,0 +1,248 @@
+"""``remus-mission``: publishes the mission and the obstacles, tracks progress, announces the end.
+
+Loads a scenario (parameter ``scenario``: a built-in name or a YAML file, as ``remus-sim local``
+takes; the launcher passes the run's resolved scenario), publishes the mission Path and the
+obstacle MarkerArray (transient-local), and follows the state stream with the autopilot's own
+switching rule (:func:`remus_autopilot.guidance.waypoint_reached` on
+:func:`~remus_autopilot.guidance.line_of_sight`), so progress is tracked the same way whatever
+autopilot flies. It announces ``running`` / ``complete`` / ``aborted`` on the status topic; the
+dynamics stops stepping and the launcher stops the run.
+
+In lockstep it is a participant (``ack_name``, default ``mission``): it acks each state once
+taken, and withholds the ack of the final state, so the run ends exactly where the in-process
+runner's does. With ``run_dir`` set it writes ``trajectory.csv`` (the runner's columns, from the
+states, the rudder commands and the autopilot debug topic), ``mission.json`` (outcome) and a
+``progress.json`` the launcher shows live.
+"""
+from __future__ import annotations
+
+import json
+import math
+import os
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+from rclpy.node import Node
+
+from remus_autopilot.guidance import line_of_sight, make_track, waypoint_reached
+from remus_msgs_py import contract as c
+from remus_msgs_py.convert import (ConvertError, ack_msg, debug_from_msg, obstacle_markers, path_msg,
+                                   rudder_from_msg, state_from_ned, status_msg)
+from remus_msgs_py.nodes import spin_node
+from remus_msgs_py.params import ConfigError
+from remus_msgs_py.qos import topic_profile
+from remus_msgs_py.rosparams import declare_mapping
+from diagnostic_msgs.msg import DiagnosticStatus
+from nav_msgs.msg import Path as PathMsg
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray, Header
+from visualization_msgs.msg import MarkerArray
+
+from .results import write_csv
+from .runner import COLUMNS
+from .scenario import find_scenario, load_scenario
+
+__all__ = ['MissionNode', 'main', 'write_json_atomic']
+
+_COL = {name: i for i, name in enumerate(COLUMNS)}
+
+
+def write_json_atomic(path: Path, data: object) -> None:
+    """Write JSON so a reader never sees half a file (write a temporary, then rename)."""
+    tmp = path.with_name(path.name + '.tmp')
+    tmp.write_text(json.dumps(data), encoding='utf-8')
+    os.replace(tmp, path)
+
+
+class MissionNode(Node):
+    """The mission process; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__('remus_mission')
+        source = f'ROS parameters of {self.get_fully_qualified_name()}'
+        opts = declare_mapping(self, {'scenario': 'appendix_a', 'scenario_mode': '', 'run_dir': '',
+                                      'mode': 'lockstep', 'ack': True, 'ack_name': 'mission',
+                                      'progress_period': 0.5, 'finish_timeout': 3.0}, '')
+        if opts['mode'] not in ('lockstep', 'realtime'):
+            raise ConfigError(source, 'mode', f"expected 'lockstep' or 'realtime', got {opts['mode']!r}")
+        overrides = {'mode': opts['scenario_mode']} if opts['scenario_mode'] else None
+        self.s = load_scenario(find_scenario(opts['scenario']), overrides)
+        self.ack = bool(opts['ack']) and opts['mode'] == 'lockstep'
+        self.ack_name = str(opts['ack_name'])
+        self.run_dir = Path(opts['run_dir']) if opts['run_dir'] else None
+        self.progress_period = float(opts['progress_period'])
+        self.finish_timeout = float(opts['finish_timeout'])
+        wps = [(w.north, w.east) for w in self.s.waypoints]
+        radii = [self.s.autopilot.guidance.watch_radius if w.watch_radius is None else w.watch_radius
+                 for w in self.s.waypoints]
+        start = (self.s.start.north, self.s.start.east)
+        self.track = make_track(start, wps, radii)
+        self.guidance = self.s.autopilot.guidance
+        self.steps = int(math.floor(self.s.duration / self.s.dt + 1e-9))
+
+        self.path_pub = self.create_publisher(PathMsg, c.PATH.name, topic_profile(c.PATH))
+        self.obstacle_pub = self.create_publisher(MarkerArray, c.OBSTACLES.name, topic_profile(c.OBSTACLES))
+        self.status_pub = self.create_publisher(DiagnosticStatus, c.STATUS.name, topic_profile(c.STATUS))
+        self.ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
+        self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
+        self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
+                                                   topic_profile(c.RUDDER))
+        self.debug_sub = self.create_subscription(Float64MultiArray, c.DEBUG.name, self.on_debug,
+                                                  topic_profile(c.DEBUG))
+
+        self.path_pub.publish(path_msg(start, wps))
+        self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
+                                                   [o.points for o in self.s.obstacles]))
+        self.j = 0
+        self.rows: dict[int, list[float]] = {}
+        self.rudders: dict[int, float] = {}
+        self.debugs: dict[int, dict[str, float]] = {}
+        self.reached: list[tuple[int, float]] = []
+        self.last_ns = -1
+        self.outcome: tuple[str, str] | None = None
+        self.finished_at = 0.0
+        self.written = False
+        self.nearest = math.inf
+        self.t = 0.0
+        self.next_progress = 0.0
+        self.wall0 = time.monotonic()
+        self.bad_messages = 0
+        self.warned_unmatched = False
+        self.publish_status('waiting')
+        self.get_logger().info(f'scenario {self.s.name} ({self.s.mode} mode): {len(wps)} waypoints, '
+                               f'{len(self.s.obstacles)} obstacles, {opts["mode"]}'
+                               + (f', lockstep participant {self.ack_name!r}' if self.ack else ''))
+
+    def publish_status(self, state: str, reason: str = '') -> None:
+        self.status_pub.publish(status_msg(state, self.j, len(self.track), self.t, reason))
+
+    # -- the state stream --------------------------------------------------------------------
+
+    def on_state(self, msg: Float64MultiArray) -> None:
+        try:
+            t, x = state_from_ned(msg)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        ns = c.stamp_ns(t)
+        if ns <= self.last_ns:
+            if ns == self.last_ns and self.outcome is None:
+                self.acknowledge(ns)  # lockstep resend
+            return
+        if self.outcome is not None:
+            return
+        first = self.last_ns < 0
+        self.last_ns = ns
+        self.t = t
+        j = self.j
+        los = line_of_sight(self.track, j, x[0], x[1], self.guidance)
+        self.rows[ns] = [t, x[0], x[1], x[2], x[3], x[4], math.nan, 0.0, float(j), math.nan, math.nan, 0.0]
+        if first:
+            self.publish_status('running')
+        if waypoint_reached(self.track, j, los, self.guidance.look_ahead):  # Thesis eq. 45
+            self.reached.append((j, t))
+            if j == len(self.track) - 1:
+                self.finish('complete')
+                return
+            self.j = j + 1
+            self.publish_status('running')
+            self.get_logger().info(f'waypoint {j} reached at t={t} s')
+        if int(round(t / self.s.dt)) >= self.steps:
+            self.finish('aborted', f'duration {self.s.duration} s elapsed')
+            return
+        self.acknowledge(ns)
+
+    def acknowledge(self, ns: int) -> None:
+        """Ack a state only once the answers to it can reach us (rudder, debug matched).
+
+        Until then the dynamics re-sends the state and the autopilot its cached answer, so a
+        late match loses nothing.
+        """
+        if not self.ack:
+            return
+        if self.rudder_sub.get_publisher_count() < 1 or self.debug_sub.get_publisher_count() < 1:
+            if not self.warned_unmatched:
+                self.warned_unmatched = True
+                self.get_logger().info('waiting for the rudder and debug publishers before acking')
+            return
+        self.ack_pub.publish(ack_msg(ns, self.ack_name))
+
+    def on_rudder(self, msg: JointState) -> None:
+        try:
+            ns, delta = rudder_from_msg(msg)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        self.rudders[ns] = delta  # may arrive before its state: different writers, no ordering
+
+    def on_debug(self, msg: Float64MultiArray) -> None:
+        try:
+            d = debug_from_msg(msg)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        self.nearest = d['nearest_contact']
+        self.debugs[c.stamp_ns(d['t'])] = d
+
+    # -- the end -----------------------------------------------------------------------------
+
+    def finish(self, state: str, reason: str = '') -> None:
+        self.outcome = (state, reason)
+        self.finished_at = time.monotonic()
+        self.publish_status(state, reason)
+        self.get_logger().info(f'mission {state} at t={self.t} s' + (f': {reason}' if reason else ''))
+
+    def poll(self) -> None:
+        now = time.monotonic()
+        if self.run_dir is not None and now >= self.next_progress:
+            self.next_progress = now + self.progress_period
+            write_json_atomic(self.run_dir / 'progress.json', {
+                't': self.t, 'wall': now - self.wall0, 'waypoint': self.j, 'waypoints': len(self.track),
+                'nearest_contact': self.nearest if math.isfinite(self.nearest) else None,
+                'state': 'running' if self.outcome is None else self.outcome[0]})
+        if self.outcome is None or self.written:
+            return
+        have_all = all(k in self.rudders for k in self.rows) and (
+            not self.debugs or all(k in self.debugs for k in self.rows))
+        if have_all or now - self.finished_at > self.finish_timeout:
+            self.write_outputs()
+
+    def write_outputs(self) -> None:
+        """Join states, rudder commands and debug values into the runner's columns and write them."""
+        self.written = True
+        order = sorted(self.rows)
+        missing = [k for k in order if k not in self.rudders]
+        if missing:
+            self.get_logger().warning(f'{len(missing)} states have no rudder command answering them '
+                                      f'(first at t={self.rows[missing[0]][0]} s)')
+        if self.run_dir is None:
+            return
+        data = np.array([self.rows[k] for k in order], dtype=np.float64).reshape(-1, len(COLUMNS))
+        for i, k in enumerate(order):
+            data[i, _COL['rudder']] = self.rudders.get(k, math.nan)
+            d = self.debugs.get(k)
+            if d is not None:
+                for name in ('psi_oa', 'cte', 'heading_error', 'in_window'):
+                    data[i, _COL[name]] = d[name]
+        write_csv(self.run_dir / 'trajectory.csv', data)
+        state, reason = self.outcome or ('aborted', '')
+        write_json_atomic(self.run_dir / 'mission.json', {
+            'state': state, 'reason': reason, 'completed': state == 'complete',
+            'reached': [[j, t] for j, t in self.reached], 'states': len(order),
+            'missing_rudder': len(missing), 'debug': bool(self.debugs),
+            'missing_debug': sum(1 for k in order if k not in self.debugs) if self.debugs else None})
+
+    def poll_timeout(self) -> float:
+        return 0.1
+
+    def _bad(self, exc: Exception) -> None:
+        self.bad_messages += 1
+        if self.bad_messages <= 5:
+            self.get_logger().warning(f'dropped a bad message: {exc}')
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console script ``remus-mission``."""
+    sys.exit(spin_node(MissionNode, args))

@@ -1,0 +1,59 @@
+"""The lockstep protocol as pure bookkeeping, shared by the dynamics and its participants.
+
+One step of lockstep (the order of :func:`remus_mission.runner.run`):
+
+1. the dynamics publishes state x_i (stamp t_i) and waits;
+2. the sonar answers x_i with contacts stamped t_i when a ping is due (:func:`ping_due`);
+3. the autopilot answers x_i with a rudder command stamped t_i (after the contacts when due);
+4. every extra participant (``lockstep.participants``: the mission node, a recorder) publishes
+   an ack stamped t_i on :data:`~remus_msgs_py.contract.ACK` once it has taken x_i;
+5. with the rudder and every ack in, the dynamics integrates x_i -> x_{i+1} and goes to 1.
+
+Everything published for step i is published before x_{i+1}, so a participant is never more
+than one step behind and the contract's queue depths lose nothing. While it waits the dynamics
+re-publishes x_i every ``resend_period``; every participant answers a repeated stamp with its
+cached answer, so a peer that matched late cannot stall the loop.
+"""
+from __future__ import annotations
+
+from typing import NamedTuple
+
+__all__ = ['Await', 'ping_due', 'RUDDER_ANSWER']
+
+RUDDER_ANSWER = 'rudder'
+"""The name of the autopilot's answer in :attr:`Await.pending`."""
+
+
+class Await(NamedTuple):
+    """What the dynamics still waits for at the state stamped ``ns``."""
+
+    ns: int
+    pending: frozenset[str]
+    delta: float | None = None
+
+    @staticmethod
+    def start(ns: int, participants: frozenset[str]) -> 'Await':
+        """Waiting for the rudder and an ack from every participant."""
+        return Await(ns, participants | {RUDDER_ANSWER}, None)
+
+    def with_rudder(self, ns: int, delta: float) -> 'Await':
+        """The rudder answering ``ns`` arrived (ignored for another stamp or a repeat)."""
+        if ns != self.ns or RUDDER_ANSWER not in self.pending:
+            return self
+        return Await(self.ns, self.pending - {RUDDER_ANSWER}, delta)
+
+    def with_ack(self, ns: int, name: str) -> 'Await':
+        """Participant ``name`` acknowledged ``ns`` (ignored for another stamp)."""
+        if ns != self.ns or name not in self.pending:
+            return self
+        return Await(self.ns, self.pending - {name}, self.delta)
+
+    @property
+    def done(self) -> bool:
+        """Every answer is in; :attr:`delta` holds the rudder."""
+        return not self.pending
+
+
+def ping_due(t: float, next_ping: float | None) -> bool:
+    """The runner's rule: a ping is due at the first state and whenever ``t >= next_ping``."""
+    return next_ping is None or t >= next_ping

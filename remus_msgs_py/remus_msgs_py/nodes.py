@@ -1,0 +1,64 @@
+"""The Jazzy ``main()`` idiom every remus-sim node uses, with the events executor.
+
+rclpy 7.1's EventsExecutor does not fire timers created with ``create_timer`` here, so nodes do
+not use timers: :func:`spin_node` spins one event at a time and calls the node's ``poll()``
+between events at least every ``poll_timeout()`` seconds (wall clock) for watchdogs and pacing.
+"""
+from __future__ import annotations
+
+import sys
+from typing import Any, Callable, Sequence
+
+__all__ = ['NodeExit', 'spin_node']
+
+
+class NodeExit(Exception):
+    """Raised from a callback or ``poll()`` to stop the node with ``code`` after logging ``message``."""
+
+    def __init__(self, code: int, message: str) -> None:
+        super().__init__(message)
+        self.code = code
+
+
+def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
+    """``rclpy.init``; build the node; spin; clean exit on Ctrl-C/external shutdown; exit code.
+
+    A :class:`NodeExit` ends the spin, is logged by the node's logger and becomes the exit code;
+    a bad parameter (ValueError while the node is built) is one line on stderr and exit code 2.
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+    from rclpy.experimental import EventsExecutor
+
+    rclpy.init(args=list(sys.argv if args is None else args))
+    node = None
+    code = 0
+    try:
+        node = factory()
+        executor = EventsExecutor()
+        executor.add_node(node)
+        poll = getattr(node, 'poll', None)
+        timeout = getattr(node, 'poll_timeout', lambda: 0.1)
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=timeout())
+            if poll is not None:
+                poll()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except NodeExit as exc:
+        code = exc.code
+        if node is not None:
+            node.get_logger().error(str(exc))
+        else:
+            print(str(exc), file=sys.stderr)
+    except ValueError as exc:
+        code = 2
+        if node is not None:
+            node.get_logger().error(str(exc))
+        else:
+            print(f'error: {exc}', file=sys.stderr)
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code

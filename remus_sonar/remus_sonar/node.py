@@ -1,0 +1,108 @@
+"""``remus-sonar``: the synthetic forward-look sonar of Chapter IV.B as a ROS node.
+
+Answers each state with a ping when one is due (``sonar.ping_period``, the runner's rule): the
+detected points as PointCloud2 and the LaserScan view, both stamped with the state pinged and in
+the ``sonar`` frame. Obstacles are the parameters ``obstacles.north`` / ``obstacles.east``
+(double arrays, NED [m], all clusters' points in scenario order). A repeated state stamp (the
+lockstep resend) gets the cached answer again.
+"""
+from __future__ import annotations
+
+import math
+import sys
+from typing import Literal
+
+import numpy as np
+from rclpy.node import Node
+
+from remus_msgs_py import contract as c
+from remus_msgs_py.convert import (ConvertError, laserscan_from_contacts, pointcloud_from_contacts,
+                                   state_from_ned, state_from_odometry)
+from remus_msgs_py.lockstep import ping_due
+from remus_msgs_py.nodes import spin_node
+from remus_msgs_py.params import ConfigError, build
+from remus_msgs_py.qos import topic_profile
+from remus_msgs_py.rosparams import declare_mapping
+from nav_msgs.msg import Odometry
+from sensor_msgs.msg import LaserScan, PointCloud2
+from std_msgs.msg import Float64MultiArray
+
+from .sonar import Sonar, SonarParams, default_sonar_data, ping
+
+__all__ = ['SonarNode', 'main']
+
+
+class SonarNode(Node):
+    """The sonar process; see the module docstring."""
+
+    def __init__(self) -> None:
+        super().__init__('remus_sonar')
+        source = f'ROS parameters of {self.get_fully_qualified_name()}'
+        params = build(SonarParams, declare_mapping(self, default_sonar_data(), 'sonar'), source, 'sonar')
+        obs = declare_mapping(self, {'north': [], 'east': []}, 'obstacles')
+        north = np.asarray(obs['north'], dtype=np.float64)
+        east = np.asarray(obs['east'], dtype=np.float64)
+        if north.shape != east.shape:
+            raise ConfigError(source, 'obstacles', f'north and east need the same length, got '
+                              f'{north.size} and {east.size}')
+        opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0}, '')
+        self.state_input: Literal['ned', 'odometry'] = opts['state_input']
+        if self.state_input not in ('ned', 'odometry'):
+            raise ConfigError(source, 'state_input', f"expected 'ned' or 'odometry', got {self.state_input!r}")
+        self.increment = math.radians(float(opts['scan_increment_deg']))
+        self.sonar = Sonar.from_params(params, np.column_stack([north, east]))
+        self.half_fov = self.sonar.half_fov if params.apply_field_of_view else None
+        self.points_pub = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
+        self.scan_pub = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
+        if self.state_input == 'ned':
+            self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED))
+        else:
+            self.create_subscription(Odometry, c.STATE.name, self.on_odometry, topic_profile(c.STATE))
+        self.next_ping: float | None = None
+        self.psi_prev: float | None = None
+        self.last: tuple[int, PointCloud2, LaserScan] | None = None
+        self.bad_messages = 0
+        self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '
+                               f'field of view {params.field_of_view_deg} deg, ping period '
+                               f'{params.ping_period} s, state from {self.state_input}')
+
+    def on_ned(self, msg: Float64MultiArray) -> None:
+        try:
+            t, x = state_from_ned(msg)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        self.answer(t, c.stamp_ns(t), x[0], x[1], x[2])
+
+    def on_odometry(self, msg: Odometry) -> None:
+        ns, x = state_from_odometry(msg, self.psi_prev)
+        self.psi_prev = x[2]
+        self.answer(ns * 1e-9, ns, x[0], x[1], x[2])
+
+    def answer(self, t: float, ns: int, north: float, east: float, psi: float) -> None:
+        """Ping at this state when due; a repeated stamp gets the cached answer."""
+        if self.last is not None and ns <= self.last[0]:
+            if ns == self.last[0]:
+                self.points_pub.publish(self.last[1])
+                self.scan_pub.publish(self.last[2])
+            return
+        if not ping_due(t, self.next_ping):
+            return
+        self.next_ping = t + self.sonar.ping_period
+        contacts = ping(self.sonar, north, east, psi)
+        points = pointcloud_from_contacts(ns, contacts.range, contacts.bearing)
+        scan = laserscan_from_contacts(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
+                                       half_fov=self.half_fov, increment=self.increment)
+        self.points_pub.publish(points)
+        self.scan_pub.publish(scan)
+        self.last = (ns, points, scan)
+
+    def _bad(self, exc: Exception) -> None:
+        self.bad_messages += 1
+        if self.bad_messages <= 5:
+            self.get_logger().warning(f'dropped a bad message: {exc}')
+
+
+def main(args: list[str] | None = None) -> None:
+    """Console script ``remus-sonar``."""
+    sys.exit(spin_node(SonarNode, args))
