@@ -127,7 +127,7 @@ def random_field(spec: FieldSpec, start: tuple[float, float],
             raise FieldError(f'field: could not place cluster {c + 1} farther than keep_clear='
                              f'{spec.keep_clear:g} m from the start and every waypoint')
         out.append(ObstacleSpec(name=f'cluster {c + 1}',
-                                north=round(cn - 0.5 * (width - 1) * spec.spacing, 6),
-                                east=round(ce - 0.5 * (length - 1) * spec.spacing, 6),
+                                north=round(float(cn) - 0.5 * (width - 1) * spec.spacing, 6),
+                                east=round(float(ce) - 0.5 * (length - 1) * spec.spacing, 6),
                                 width=width, length=length, spacing=spec.spacing))
     return tuple(out)

@@ -1,0 +1,277 @@
+"""Monte Carlo batches: seeded random obstacle fields x parameter sweeps, on every core.
+
+A :class:`BatchPlan` is a base scenario (fully resolved), the sweeps (:mod:`.sweep`), a field
+spec (:mod:`.fields`; ``None`` keeps the scenario's own obstacles), ``runs`` replicates per
+combination and a base ``seed``. Row ``k`` of the result is combination ``k // runs``,
+replicate ``i = k % runs``; replicate i draws its field from ``run_generator(seed, i)``, so
+every combination sees the same fields (common random numbers: a parameter's effect is not
+mixed with field-to-field scatter) and any row can be rebuilt alone (:func:`export_run`).
+
+The runs are cut into fixed chunks of ``chunk`` replicates, each simulated by the batch core
+(:mod:`.batch_core`) in one call; chunks go to a process pool and come back in order. The chunks
+do not depend on the number of workers, so the rows are identical for any ``workers``.
+"""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import math
+import multiprocessing
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Callable, Iterator, Mapping, Sequence
+
+import numpy as np
+
+from remus_msgs_py.params import ConfigError
+from remus_sonar.sonar import Sonar
+
+from ..obstacles import compile_obstacles
+from ..runner import Simulation, compile_scenario
+from ..scenario import Scenario, resolved_mapping, scenario_from_mapping
+from .batch_core import simulate_fleet
+from .fields import FieldSpec, random_field, run_generator
+from .fleet import pack
+from .sweep import Sweep, SweepError, combinations, overrides_for
+
+__all__ = ['BatchPlan', 'ROW_FIELDS', 'export_run', 'make_plan', 'run_batch', 'summarize_rows',
+           'write_rows']
+
+ROW_FIELDS = ('run', 'combination', 'replicate', 'seed', 'outcome', 'completed', 'collision',
+              'mission_time', 'duration', 'waypoints_reached', 'clearance', 'rudder_reversals',
+              'saturated_fraction', 'psi_oa_max_deg', 'psi_oa_active_fraction', 'path_length',
+              'steps', 'clusters', 'points')
+"""CSV columns after ``run``..``seed`` come the swept keys, then the outcome columns."""
+
+
+@dataclass(frozen=True)
+class BatchPlan:
+    """Everything that determines a batch's rows (module docstring)."""
+
+    base: Mapping[str, Any]
+    source: str
+    sweeps: tuple[Sweep, ...]
+    field: FieldSpec | None
+    runs: int
+    seed: int
+
+    @property
+    def combos(self) -> list[dict[str, Any]]:
+        return combinations(self.sweeps)
+
+    @property
+    def total(self) -> int:
+        return self.runs * len(self.combos)
+
+
+def make_plan(scenario: Scenario, sweeps: Sequence[Sweep], field: FieldSpec | None, *, runs: int,
+              seed: int) -> BatchPlan:
+    """Check and freeze a plan: every combination must resolve against ``scenario``.
+
+    Raises :class:`SweepError` naming the swept field on a bad key or value.
+    """
+    if runs < 1:
+        raise SweepError(f'--runs must be >= 1, got {runs}')
+    if seed < 0:
+        raise SweepError(f'--seed must be >= 0, got {seed}')
+    plan = BatchPlan(resolved_mapping(scenario), scenario.source, tuple(sweeps), field, runs, seed)
+    for combo in plan.combos:
+        _combo_scenario(plan, combo)
+    return plan
+
+
+def _combo_scenario(plan: BatchPlan, combo: Mapping[str, Any]) -> Scenario:
+    try:
+        return scenario_from_mapping(plan.base, plan.source, overrides_for(combo))
+    except ConfigError as exc:
+        what = ', '.join(f'{k}={v!r}' for k, v in combo.items())
+        raise SweepError(f'--sweep {what}: {exc.field or "scenario"}: {exc.problem}') from None
+
+
+def _field_scenario(plan: BatchPlan, s: Scenario, replicate: int) -> Scenario:
+    if plan.field is None:
+        return s
+    specs = random_field(plan.field, (s.start.north, s.start.east),
+                         [(w.north, w.east) for w in s.waypoints],
+                         run_generator(plan.seed, replicate))
+    return dataclasses.replace(s, obstacles=compile_obstacles(specs, s.obstacle_layout),  # type: ignore[arg-type]
+                               obstacle_specs=specs)
+
+
+def export_run(plan: BatchPlan, row: int) -> dict[str, Any]:
+    """The resolved scenario of batch row ``row`` (its field as obstacles), ready for YAML."""
+    if not 0 <= row < plan.total:
+        raise SweepError(f'--export-run {row}: expected 0 <= N < {plan.total} (rows in this batch)')
+    combo = plan.combos[row // plan.runs]
+    s = _field_scenario(plan, _combo_scenario(plan, combo), row % plan.runs)
+    data = resolved_mapping(s)
+    data['name'] = f'{s.name}_batch_row_{row}'
+    data['description'] = (f'Row {row} of remus-sim batch (seed {plan.seed}, replicate '
+                           f'{row % plan.runs}, {combo or "no sweep"}) on {s.name}.')
+    return data
+
+
+def _chunk(job: tuple[BatchPlan, int, int, int]) -> list[dict[str, Any]]:
+    """Simulate replicates [first, last) of combination ``c``; one row each."""
+    plan, c, first, last = job
+    combo = plan.combos[c]
+    s = _combo_scenario(plan, combo)
+    base = compile_scenario(s)
+    sims: list[Simulation] = []
+    for i in range(first, last):
+        sf = _field_scenario(plan, s, i)
+        sims.append(dataclasses.replace(base, scenario=sf, sonar=Sonar.from_params(s.sonar, sf.points)))
+    res = simulate_fleet(pack(sims))
+    rows = []
+    for k, i in enumerate(range(first, last)):
+        collided, done = bool(res.collision[k]), bool(res.completed[k])
+        rows.append({
+            'run': c * plan.runs + i, 'combination': c, 'replicate': i, 'seed': plan.seed,
+            **combo,
+            'outcome': 'collision' if collided else ('success' if done else 'timeout'),
+            'completed': done, 'collision': collided,
+            'mission_time': float(res.mission_time[k]), 'duration': float(res.duration[k]),
+            'waypoints_reached': int(res.waypoints_reached[k]),
+            'clearance': float(res.clearance[k]),
+            'rudder_reversals': int(res.rudder_reversals[k]),
+            'saturated_fraction': float(res.saturated_fraction[k]),
+            'psi_oa_max_deg': math.degrees(float(res.psi_oa_max[k])),
+            'psi_oa_active_fraction': float(res.psi_oa_active_fraction[k]),
+            'path_length': float(res.path_length[k]), 'steps': int(res.steps[k]),
+            'clusters': len(sims[k].scenario.obstacles), 'points': len(sims[k].scenario.points),
+        })
+    return rows
+
+
+def _jobs(plan: BatchPlan, chunk: int) -> list[tuple[BatchPlan, int, int, int]]:
+    return [(plan, c, a, min(a + chunk, plan.runs))
+            for c in range(len(plan.combos)) for a in range(0, plan.runs, chunk)]
+
+
+def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int = 250,
+              progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
+    """All rows of ``plan`` in row order; ``progress(done, total)`` after each chunk.
+
+    ``workers`` > 1 uses a process pool; results do not depend on it (module docstring).
+    """
+    if chunk < 1 or workers < 1:
+        raise SweepError(f'--chunk and --workers must be >= 1, got {chunk} and {workers}')
+    jobs = _jobs(plan, chunk)
+    rows: list[dict[str, Any]] = []
+
+    def collect(results: Iterator[list[dict[str, Any]]]) -> None:
+        for part in results:
+            rows.extend(part)
+            if progress is not None:
+                progress(len(rows), plan.total)
+
+    if workers == 1 or len(jobs) == 1:
+        collect(map(_chunk, jobs))
+    else:
+        ctx = multiprocessing.get_context('spawn')
+        with ctx.Pool(min(workers, len(jobs))) as pool:
+            collect(pool.imap(_chunk, jobs))
+    return rows
+
+
+def write_rows(path: Path, rows: Sequence[Mapping[str, Any]], sweeps: Sequence[Sweep]) -> None:
+    """One CSV row per run: ROW_FIELDS with the swept keys after ``seed``; floats round-trip."""
+    head = list(ROW_FIELDS[:4]) + [s.key for s in sweeps] + list(ROW_FIELDS[4:])
+    with open(path, 'w', newline='', encoding='utf-8') as fh:
+        out = csv.writer(fh)
+        out.writerow(head)
+        for row in rows:
+            out.writerow([_cell(row[k]) for k in head])
+
+
+def _cell(v: Any) -> str:
+    if isinstance(v, bool):
+        return 'true' if v else 'false'
+    if isinstance(v, float):
+        return repr(v)
+    if isinstance(v, (list, tuple)):
+        return '[' + ', '.join(_cell(x) for x in v) + ']'
+    return str(v)
+
+
+def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float, float]:
+    """Wilson score interval for a binomial proportion (95 % for the default z)."""
+    if n == 0:
+        return (math.nan, math.nan)
+    p = successes / n
+    denom = 1.0 + z * z / n
+    centre = (p + z * z / (2 * n)) / denom
+    half = z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n)) / denom
+    return (max(0.0, centre - half), min(1.0, centre + half))
+
+
+def summarize_rows(rows: Sequence[Mapping[str, Any]], plan: BatchPlan) -> list[dict[str, Any]]:
+    """Per combination: success rate with its Wilson 95 % interval, outcomes, percentiles."""
+    out = []
+    for c, combo in enumerate(plan.combos):
+        mine = [r for r in rows if r['combination'] == c]
+        n = len(mine)
+        ok = sum(r['outcome'] == 'success' for r in mine)
+        clear = np.array([r['clearance'] for r in mine])
+        bangs = np.array([r['rudder_reversals'] for r in mine], dtype=float)
+        times = np.array([r['mission_time'] for r in mine if r['completed']])
+        lo, hi = wilson(ok, n)
+        pct = (5, 25, 50, 75, 95)
+        out.append({
+            'combination': c, **{'params': combo}, 'runs': n, 'successes': ok,
+            'success_rate': ok / n if n else math.nan, 'success_ci95': [lo, hi],
+            'collisions': sum(r['outcome'] == 'collision' for r in mine),
+            'timeouts': sum(r['outcome'] == 'timeout' for r in mine),
+            'clearance_min': float(clear.min()) if n else math.nan,
+            'clearance_percentiles': {f'p{q}': float(np.percentile(clear, q, method='inverted_cdf'))
+                                      for q in pct} if n else {},
+            'rudder_reversals_mean': float(bangs.mean()) if n else math.nan,
+            'rudder_reversals_p95': float(np.percentile(bangs, 95, method='inverted_cdf')) if n else math.nan,
+            'mission_time_mean': float(times.mean()) if times.size else math.nan,
+        })
+    return out
+
+
+def format_summary_table(summary: Sequence[Mapping[str, Any]], plan: BatchPlan,
+                         elapsed: float | None = None, steps: int | None = None) -> str:
+    """The summary as an aligned text table, one line per combination."""
+    lines = [f'batch: {plan.runs} runs x {len(plan.combos)} combination(s) on '
+             f"{plan.base['name']} ({plan.base['mode']} mode), seed {plan.seed}, field "
+             + (plan.field.describe() if plan.field else "the scenario's own obstacles")]
+    if elapsed is not None and steps is not None:
+        lines.append(f'{plan.total} runs, {steps} vehicle-steps in {elapsed:.1f} s: '
+                     f'{plan.total / elapsed:.1f} runs/s, {steps / elapsed:,.0f} vehicle-steps/s')
+    lines.append(f"{'#':>3s}  {'parameters':34s} {'runs':>6s} {'success':>8s} {'95% CI':>15s} "
+                 f"{'coll.':>6s} {'t/o':>5s} {'clear p5':>9s} {'p50':>7s} {'p95':>7s} {'bangs':>6s}")
+    for row in summary:
+        params = ', '.join(f"{k.split('.')[-1]}={v}" for k, v in row['params'].items()) or '-'
+        p = row['clearance_percentiles']
+        lo, hi = row['success_ci95']
+        lines.append(f"{row['combination']:3d}  {params[:34]:34s} {row['runs']:6d} "
+                     f"{100 * row['success_rate']:7.1f}% [{100 * lo:5.1f}, {100 * hi:5.1f}]% "
+                     f"{row['collisions']:6d} {row['timeouts']:5d} {p.get('p5', math.nan):9.2f} "
+                     f"{p.get('p50', math.nan):7.2f} {p.get('p95', math.nan):7.2f} "
+                     f"{row['rudder_reversals_mean']:6.1f}")
+    return '\n'.join(lines)
+
+
+class ProgressBar:
+    """A one-line progress bar on a text stream (runs done, rate, time left)."""
+
+    def __init__(self, stream: Any, width: int = 30) -> None:
+        self.stream, self.width, self.start = stream, width, time.perf_counter()
+
+    def __call__(self, done: int, total: int) -> None:
+        elapsed = time.perf_counter() - self.start
+        filled = int(self.width * done / max(total, 1))
+        rate = done / elapsed if elapsed > 0 else 0.0
+        left = (total - done) / rate if rate > 0 else 0.0
+        self.stream.write(f"\r[{'#' * filled}{'.' * (self.width - filled)}] {done}/{total} runs "
+                          f'{rate:6.1f} runs/s, {left:5.0f} s left')
+        if done >= total:
+            self.stream.write('\n')
+        self.stream.flush()
+
+
+__all__ += ['ProgressBar', 'format_summary_table', 'wilson']
