@@ -40,8 +40,8 @@ __all__ = ['BatchPlan', 'ROW_FIELDS', 'export_run', 'make_plan', 'run_batch', 's
 
 ROW_FIELDS = ('run', 'combination', 'replicate', 'seed', 'outcome', 'completed', 'collision',
               'mission_time', 'duration', 'waypoints_reached', 'clearance', 'rudder_reversals',
-              'saturated_fraction', 'psi_oa_max_deg', 'psi_oa_active_fraction', 'path_length',
-              'steps', 'clusters', 'points')
+              'rudder_reversals_deadband', 'saturated_fraction', 'psi_oa_max_deg',
+              'psi_oa_active_fraction', 'path_length', 'steps', 'clusters', 'points')
 """CSV columns after ``run``..``seed`` come the swept keys, then the outcome columns."""
 
 
@@ -135,6 +135,7 @@ def _chunk(job: tuple[BatchPlan, int, int, int]) -> list[dict[str, Any]]:
             'waypoints_reached': int(res.waypoints_reached[k]),
             'clearance': float(res.clearance[k]),
             'rudder_reversals': int(res.rudder_reversals[k]),
+            'rudder_reversals_deadband': int(res.rudder_reversals_deadband[k]),
             'saturated_fraction': float(res.saturated_fraction[k]),
             'psi_oa_max_deg': math.degrees(float(res.psi_oa_max[k])),
             'psi_oa_active_fraction': float(res.psi_oa_active_fraction[k]),
@@ -207,14 +208,18 @@ def wilson(successes: int, n: int, z: float = 1.959963984540054) -> tuple[float,
 
 
 def summarize_rows(rows: Sequence[Mapping[str, Any]], plan: BatchPlan) -> list[dict[str, Any]]:
-    """Per combination: success rate with its Wilson 95 % interval, outcomes, percentiles."""
+    """Per combination: success rate with its Wilson 95 % interval, outcomes, percentiles.
+
+    Success is completing the mission without a collision; the "bangs" are the rudder
+    reversals counted with the metrics deadband (round-off around zero is not a bang).
+    """
     out = []
     for c, combo in enumerate(plan.combos):
         mine = [r for r in rows if r['combination'] == c]
         n = len(mine)
         ok = sum(r['outcome'] == 'success' for r in mine)
         clear = np.array([r['clearance'] for r in mine])
-        bangs = np.array([r['rudder_reversals'] for r in mine], dtype=float)
+        bangs = np.array([r['rudder_reversals_deadband'] for r in mine], dtype=float)
         times = np.array([r['mission_time'] for r in mine if r['completed']])
         lo, hi = wilson(ok, n)
         pct = (5, 25, 50, 75, 95)
@@ -226,8 +231,9 @@ def summarize_rows(rows: Sequence[Mapping[str, Any]], plan: BatchPlan) -> list[d
             'clearance_min': float(clear.min()) if n else math.nan,
             'clearance_percentiles': {f'p{q}': float(np.percentile(clear, q, method='inverted_cdf'))
                                       for q in pct} if n else {},
-            'rudder_reversals_mean': float(bangs.mean()) if n else math.nan,
-            'rudder_reversals_p95': float(np.percentile(bangs, 95, method='inverted_cdf')) if n else math.nan,
+            'rudder_reversals_deadband_mean': float(bangs.mean()) if n else math.nan,
+            'rudder_reversals_deadband_p95':
+                float(np.percentile(bangs, 95, method='inverted_cdf')) if n else math.nan,
             'mission_time_mean': float(times.mean()) if times.size else math.nan,
         })
     return out
@@ -252,7 +258,7 @@ def format_summary_table(summary: Sequence[Mapping[str, Any]], plan: BatchPlan,
                      f"{100 * row['success_rate']:7.1f}% [{100 * lo:5.1f}, {100 * hi:5.1f}]% "
                      f"{row['collisions']:6d} {row['timeouts']:5d} {p.get('p5', math.nan):9.2f} "
                      f"{p.get('p50', math.nan):7.2f} {p.get('p95', math.nan):7.2f} "
-                     f"{row['rudder_reversals_mean']:6.1f}")
+                     f"{row['rudder_reversals_deadband_mean']:6.1f}")
     return '\n'.join(lines)
 
 

@@ -54,7 +54,8 @@ class BatchResult:
 
     ``mission_time`` [s] is NaN for a run that did not complete; ``duration`` [s] is the time of
     the last logged row; ``steps`` the number of logged rows; ``clearance`` [m] the vertex
-    clearance to the nearest obstacle point (inf without obstacles); ``psi_oa_max`` [rad].
+    clearance to the nearest obstacle point (inf without obstacles); ``psi_oa_max`` [rad]; the reversals as :mod:`remus_mission.metrics` counts them,
+    plain and with its deadband.
     ``logs`` holds, when asked for, each run's log with :data:`~remus_mission.runner.COLUMNS`.
     """
 
@@ -67,6 +68,7 @@ class BatchResult:
     path_length: FloatArray
     clearance: FloatArray
     rudder_reversals: npt.NDArray[np.int64]
+    rudder_reversals_deadband: npt.NDArray[np.int64]
     saturated_fraction: FloatArray
     psi_oa_max: FloatArray
     psi_oa_active_fraction: FloatArray
@@ -145,7 +147,8 @@ def _initial(fleet: Fleet, p: dict[str, FloatArray]) -> dict[str, FloatArray]:
         'j': np.zeros(n, dtype=np.intp),
         'psi_oa': np.zeros(n), 'in_window': np.zeros(n),
         'cull_north': np.full(n, np.inf), 'cull_east': np.full(n, np.inf),
-        'last_sign': np.zeros(n), 'acc_rev': np.zeros(n, dtype=np.int64),
+        'last_rev': np.zeros(n), 'acc_rev': np.zeros(n, dtype=np.int64),
+        'last_rev_db': np.zeros(n), 'acc_rev_db': np.zeros(n, dtype=np.int64),
         'acc_sat': np.zeros(n, dtype=np.int64), 'acc_active': np.zeros(n, dtype=np.int64),
         'acc_path': np.zeros(n), 'acc_psi_oa': np.zeros(n), 'acc_clear2': np.full(n, np.inf),
         'acc_reached': np.zeros(n, dtype=np.int64), 'acc_collision': np.zeros(n, dtype=bool),
@@ -330,10 +333,12 @@ def _autopilot(st: Structure, x: dict[str, FloatArray], p: dict[str, FloatArray]
 def _accumulate(x: dict[str, FloatArray], p: dict[str, FloatArray], rudder: FloatArray,
                 reached: npt.NDArray[np.bool_]) -> None:
     """Per-run metrics of the row just logged (as metrics.compute_metrics counts them)."""
-    sign = np.where(np.abs(rudder) > RUDDER_DEADBAND, np.sign(rudder), 0.0)
-    flip = (sign != 0.0) & (x['last_sign'] != 0.0) & (sign != x['last_sign'])
-    x['acc_rev'] = x['acc_rev'] + flip
-    x['last_sign'] = np.where(sign != 0.0, sign, x['last_sign'])
+    for key, sign in (('rev', np.sign(rudder)),
+                      ('rev_db', np.where(np.abs(rudder) > RUDDER_DEADBAND, np.sign(rudder), 0.0))):
+        last = x[f'last_{key}']
+        flip = (sign != 0.0) & (last != 0.0) & (sign != last)
+        x[f'acc_{key}'] = x[f'acc_{key}'] + flip
+        x[f'last_{key}'] = np.where(sign != 0.0, sign, last)
     x['acc_sat'] = x['acc_sat'] + (np.abs(rudder) >= p['saturation_limit'] * (1.0 - 1e-9))
     x['acc_active'] = x['acc_active'] + (x['psi_oa'] != 0.0)
     x['acc_psi_oa'] = np.maximum(x['acc_psi_oa'], np.abs(x['psi_oa']))
@@ -453,6 +458,7 @@ class _Outputs:
         self.path = np.zeros(n)
         self.clear2 = np.full(n, np.inf)
         self.rev = np.zeros(n, dtype=np.int64)
+        self.rev_db = np.zeros(n, dtype=np.int64)
         self.sat = np.zeros(n)
         self.psi_oa = np.zeros(n)
         self.active = np.zeros(n)
@@ -471,6 +477,7 @@ class _Outputs:
         self.path[ids] = x['acc_path'][idx]
         self.clear2[ids] = x['acc_clear2'][idx]
         self.rev[ids] = x['acc_rev'][idx]
+        self.rev_db[ids] = x['acc_rev_db'][idx]
         self.sat[ids] = x['acc_sat'][idx] / rows
         self.psi_oa[ids] = x['acc_psi_oa'][idx]
         self.active[ids] = x['acc_active'][idx] / rows
@@ -478,7 +485,7 @@ class _Outputs:
     def result(self, logs: tuple[FloatArray, ...] | None) -> BatchResult:
         return BatchResult(self.completed, self.collision, self.mission_time, self.duration,
                            self.steps, self.reached, self.path, np.sqrt(self.clear2), self.rev,
-                           self.sat, self.psi_oa, self.active, logs)
+                           self.rev_db, self.sat, self.psi_oa, self.active, logs)
 
 
 def _assemble(rows: list[tuple[npt.NDArray[np.intp], FloatArray]], n: int

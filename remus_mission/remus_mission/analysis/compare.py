@@ -40,6 +40,7 @@ def compare_table(runs: Sequence[Run], metrics: Sequence[RunMetrics]) -> dict[st
         ('max |psi_oa|', 'deg', [math.degrees(m.psi_oa_max) for m in metrics]),
         ('psi_oa active', 's', [m.psi_oa_active_time for m in metrics]),
         ('rudder reversals', '', [m.rudder_reversals for m in metrics]),
+        ('  outside the deadband', '', [m.rudder_reversals_deadband for m in metrics]),
         ('time at saturation', 's', [m.saturated_time for m in metrics]),
     ]
     return {'runs': [r.label for r in runs],

@@ -17,7 +17,8 @@ def format_metrics(run: Run, m: RunMetrics) -> str:
     if m.min_clearance is not None:
         lines.append(f'minimum clearance: {m.min_clearance:.3f} m ({m.nearest_obstacle})')
     lines.append(f'time at rudder saturation: {m.saturated_time:.2f} s')
-    lines.append(f'rudder reversals counted with a {math.degrees(RUDDER_DEADBAND):.0e} deg deadband')
+    lines.append(f'rudder reversals outside a {math.degrees(RUDDER_DEADBAND):.0e} deg deadband: '
+                 f'{m.rudder_reversals_deadband}')
     if m.psi_oa_first_time is None:
         lines.append('psi_oa: never active')
     else:

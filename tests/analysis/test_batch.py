@@ -1,0 +1,112 @@
+"""Batches are reproducible from the seed, independent of the worker count, and checked first."""
+import csv
+
+import pytest
+
+from remus_mission.analysis.batch import make_plan, run_batch, wilson
+from remus_mission.analysis.fields import FieldSpec, parse_field, random_field, run_generator
+from remus_mission.analysis.sweep import SweepError, parse_sweep
+from remus_mission.cli import main as cli
+from remus_mission.scenario import find_scenario, load_scenario
+
+ARGS = ['batch', 'single_point_on_path', '--runs', '6', '--seed', '42', '--chunk', '4',
+        '--sweep', 'autopilot.guidance.look_ahead=[6, 9]', '--no-progress']
+
+
+def test_same_seed_gives_the_same_csv_and_one_or_two_workers_agree(tmp_path):
+    paths = [tmp_path / f'{k}.csv' for k in range(3)]
+    assert cli(ARGS + ['--workers', '1', '--out', str(paths[0])]) == 0
+    assert cli(ARGS + ['--workers', '1', '--out', str(paths[1])]) == 0
+    assert cli(ARGS + ['--workers', '2', '--out', str(paths[2])]) == 0
+    texts = [p.read_text() for p in paths]
+    assert texts[0] == texts[1] == texts[2]
+    rows = list(csv.DictReader(paths[0].open()))
+    assert len(rows) == 12 and [r['run'] for r in rows] == [str(k) for k in range(12)]
+    assert {r['autopilot.guidance.look_ahead'] for r in rows} == {'6', '9'}
+
+
+def test_another_seed_gives_other_fields(tmp_path):
+    a, b = tmp_path / 'a.csv', tmp_path / 'b.csv'
+    cli(ARGS + ['--workers', '1', '--out', str(a)])
+    cli([x if x != '42' else '43' for x in ARGS] + ['--workers', '1', '--out', str(b)])
+    assert a.read_text() != b.read_text()
+
+
+def test_a_row_exported_and_run_alone_gives_the_batch_numbers(tmp_path, capsys):
+    out = tmp_path / 'rows.csv'
+    cli(ARGS + ['--workers', '1', '--out', str(out)])
+    row = list(csv.DictReader(out.open()))[9]
+    scen = tmp_path / 'row9.yaml'
+    assert cli(ARGS + ['--export-run', '9', str(scen)]) == 0
+    capsys.readouterr()
+    cli(['local', str(scen), '--json'])
+    import json
+    doc = json.loads(capsys.readouterr().out)
+    assert doc['mission_time'] == float(row['mission_time'])
+    assert doc['rudder_reversals'] == int(row['rudder_reversals'])
+    assert doc['min_clearance'] == pytest.approx(float(row['clearance']), abs=2e-3)
+
+
+@pytest.mark.parametrize('spec, message', [
+    ('autopilot.guidance.lookahead=[1, 2]', 'unknown key'),
+    ('autopilot.guidance.look_ahead=[-1, 2]', 'look_ahead must be > 0'),
+    ('autopilot.guidance.look_ahead=1..3', 'START:STOP:STEP'),
+    ('autopilot.guidance.look_ahead=[]', 'empty'),
+    ('autopilot.guidance.look_ahead=3:1:1', 'START <= STOP'),
+    ('look_ahead', 'KEY=VALUES'),
+])
+def test_a_bad_sweep_is_a_one_line_error_with_exit_code_2(tmp_path, capsys, spec, message):
+    code = cli(['batch', '--runs', '2', '--sweep', spec, '--out', str(tmp_path / 'x.csv')])
+    err = capsys.readouterr().err
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / 'x.csv').exists()
+
+
+def test_a_key_swept_twice_is_refused():
+    s = load_scenario(find_scenario('appendix_a'))
+    sweeps = [parse_sweep('autopilot.avoidance.threshold=[0.1]'),
+              parse_sweep('autopilot.avoidance.threshold=[0.2]')]
+    with pytest.raises(SweepError, match='swept twice'):
+        make_plan(s, sweeps, None, runs=1, seed=0)
+
+
+def test_ranges_include_their_stop():
+    assert parse_sweep('autopilot.avoidance.threshold=0.1:0.2:0.05').values == (0.1, 0.15, 0.2)
+
+
+def test_bad_field_specs_name_the_key(capsys, tmp_path):
+    assert cli(['batch', '--field', 'clusters=5:2', '--out', str(tmp_path / 'x.csv')]) == 2
+    assert 'field clusters' in capsys.readouterr().err
+    assert cli(['batch', '--field', 'bogus=1', '--out', str(tmp_path / 'x.csv')]) == 2
+
+
+def test_fields_follow_the_spec_and_the_seed():
+    spec = parse_field('clusters=2:4,width=1:3,length=2:2,corridor=5,keep_clear=15')
+    wps = [(10.0, 10.0), (10.0, 210.0)]
+    a = random_field(spec, (-50.0, 10.0), wps, run_generator(1, 7))
+    assert a == random_field(spec, (-50.0, 10.0), wps, run_generator(1, 7))
+    assert a != random_field(spec, (-50.0, 10.0), wps, run_generator(1, 8))
+    for k in range(50):
+        field = random_field(spec, (-50.0, 10.0), wps, run_generator(3, k))
+        assert 2 <= len(field) <= 4
+        for c in random_field(spec, (-50.0, 10.0), wps, run_generator(3, k)):
+            assert 1 <= c.width <= 3 and c.length == 2
+            centre = (c.north + 0.5 * (c.width - 1), c.east + 0.5)
+            for m in [(-50.0, 10.0)] + wps:
+                assert ((centre[0] - m[0]) ** 2 + (centre[1] - m[1]) ** 2) ** 0.5 >= 15.0 - 1e-6
+
+
+def test_wilson_interval_brackets_the_rate():
+    lo, hi = wilson(97, 100)
+    assert lo < 0.97 < hi and hi <= 1.0
+    assert wilson(0, 10)[0] == 0.0 and wilson(10, 10)[1] == pytest.approx(1.0)
+
+
+def test_run_batch_without_a_field_runs_the_scenario_as_is():
+    s = load_scenario(find_scenario('single_point_on_path'))
+    rows = run_batch(make_plan(s, [], None, runs=1, seed=0))
+    assert rows[0]['outcome'] == 'success' and rows[0]['clusters'] == 1
+
+
+def test_fields_default_spec_describes_itself_back():
+    assert parse_field(FieldSpec().describe()) == FieldSpec()
