@@ -64,7 +64,8 @@ class MissionNode(Node):
         source = f'ROS parameters of {self.get_fully_qualified_name()}'
         opts = declare_mapping(self, {'scenario': 'appendix_a', 'scenario_mode': '', 'run_dir': '',
                                       'mode': 'lockstep', 'ack': True, 'ack_name': 'mission',
-                                      'progress_period': 0.5, 'finish_timeout': 3.0}, '')
+                                      'progress_period': 0.5, 'finish_timeout': 3.0,
+                                      'require_debug': True}, '')
         if opts['mode'] not in ('lockstep', 'realtime'):
             raise ConfigError(source, 'mode', f"expected 'lockstep' or 'realtime', got {opts['mode']!r}")
         overrides = {'mode': opts['scenario_mode']} if opts['scenario_mode'] else None
@@ -74,6 +75,7 @@ class MissionNode(Node):
         self.run_dir = Path(opts['run_dir']) if opts['run_dir'] else None
         self.progress_period = float(opts['progress_period'])
         self.finish_timeout = float(opts['finish_timeout'])
+        self.require_debug = bool(opts['require_debug'])
         wps = [(w.north, w.east) for w in self.s.waypoints]
         radii = [self.s.autopilot.guidance.watch_radius if w.watch_radius is None else w.watch_radius
                  for w in self.s.waypoints]
@@ -155,14 +157,16 @@ class MissionNode(Node):
         self.acknowledge(ns)
 
     def acknowledge(self, ns: int) -> None:
-        """Ack a state only once the answers to it can reach us (rudder, debug matched).
+        """Ack a state only once the answers to it can reach us (rudder, and debug unless
+        ``require_debug`` is false, as for a foreign autopilot without the debug topic).
 
         Until then the dynamics re-sends the state and the autopilot its cached answer, so a
         late match loses nothing.
         """
         if not self.ack:
             return
-        if self.rudder_sub.get_publisher_count() < 1 or self.debug_sub.get_publisher_count() < 1:
+        if self.rudder_sub.get_publisher_count() < 1 or (
+                self.require_debug and self.debug_sub.get_publisher_count() < 1):
             if not self.warned_unmatched:
                 self.warned_unmatched = True
                 self.get_logger().info('waiting for the rudder and debug publishers before acking')

@@ -56,6 +56,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='pin every node to CPU N (repeatable; default: no pinning)')
     parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
                         help='fail the run after S wall-clock seconds')
+    parser.add_argument('--remap', action='append', default=[], metavar='NODE:FROM:=TO',
+                        help='remap a topic of one node, e.g. autopilot:/remus/sonar/points:=/driver/points')
+    parser.add_argument('--param', action='append', default=[], metavar='NODE:NAME:=VALUE',
+                        help='set one ROS parameter of one node, e.g. autopilot:contacts_input:=scan')
     for name in NODE_NAMES:
         parser.add_argument(f'--no-{name}', dest=f'no_{name}', action='store_true',
                             help=f'do not start remus-{name} (start your own in its place)')
@@ -90,12 +94,14 @@ def main(args: argparse.Namespace) -> int:
     except RuntimeError as exc:
         raise UsageError(str(exc)) from None
     nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
+    node_args = _node_args(args.remap, args.param)
     extra: list[ProcessSpec] = []
     for hook in EXTRA_PROCESS_HOOKS:
         extra.extend(hook(args, run_dir))
     plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
                    rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
-                   cpus=tuple(args.cpu) if args.cpu else None, wall_limit=args.wall_limit)
+                   cpus=tuple(args.cpu) if args.cpu else None, wall_limit=args.wall_limit,
+                   node_args=node_args)
     tty = sys.stderr.isatty()
     if not args.json:
         print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
@@ -130,6 +136,18 @@ def main(args: argparse.Namespace) -> int:
         print(format_summary(scenario, metrics))
         print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
     return 0 if metrics.completed and not metrics.collision else 1
+
+
+def _node_args(remaps: list[str], params: list[str]) -> dict[str, tuple[str, ...]]:
+    """``NODE:FROM:=TO`` / ``NODE:NAME:=VALUE`` to extra ``--ros-args`` per node."""
+    out: dict[str, list[str]] = {}
+    for flag, items in (('-r', remaps), ('-p', params)):
+        for item in items:
+            node, sep, rule = item.partition(':')
+            if not sep or node not in NODE_NAMES or ':=' not in rule:
+                raise UsageError(f"expected NODE:A:=B with NODE one of {', '.join(NODE_NAMES)}, got {item!r}")
+            out.setdefault(node, []).extend([flag, rule])
+    return {k: tuple(v) for k, v in out.items()}
 
 
 def _write_summary(run_dir: Path, doc: dict[str, Any]) -> None:

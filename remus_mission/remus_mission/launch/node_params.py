@@ -23,12 +23,14 @@ Mode = Literal['lockstep', 'realtime']
 
 
 def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mode, rate: float,
-                    participants: Sequence[str], timeout: float) -> dict[str, dict[str, Any]]:
+                    participants: Sequence[str], timeout: float,
+                    own_autopilot: bool = True) -> dict[str, dict[str, Any]]:
     """Nested parameter mappings for each node in :data:`NODE_NAMES`.
 
     ``participants`` are the lockstep ack names the dynamics waits for (the mission node's
     ``mission`` when it is started, plus e.g. a recorder's); ``timeout`` [s] is the silence
     timeout (the autopilot's contacts timeout is half of it, so it reports first).
+    ``own_autopilot`` False (a foreign autopilot) stops the mission node waiting for the debug topic.
     """
     vehicle = to_mapping(s.vehicle)
     pts = s.points
@@ -38,7 +40,8 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
             'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate,
             'silence_timeout': timeout,
             'start': to_mapping(s.start), 'current': to_mapping(s.current),
-            'lockstep': {'participants': list(participants), 'timeout': timeout},
+            'lockstep': {'participants': list(participants), 'timeout': timeout,
+                         'startup_timeout': max(3.0 * timeout, 6.0)},
         },
         'sonar': {
             'use_sim_time': True, 'sonar': to_mapping(s.sonar),
@@ -51,7 +54,7 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
         },
         'mission': {
             'use_sim_time': True, 'scenario': str(scenario_file), 'run_dir': str(run_dir),
-            'mode': mode, 'ack': 'mission' in participants,
+            'mode': mode, 'ack': 'mission' in participants, 'require_debug': own_autopilot,
         },
     }
 

@@ -87,7 +87,7 @@ def node_specs(plan: RunPlan) -> list[ProcessSpec]:
                              encoding='utf-8')
     params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
                              mode=plan.mode, rate=plan.rate, participants=participants(plan),
-                             timeout=plan.timeout)
+                             timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes)
     files = write_params_files(params, plan.run_dir)
     order = [n for n in ('mission', 'autopilot', 'sonar', 'dynamics') if n in plan.nodes]
     return [ProcessSpec(n, (console_command(f'remus-{n}'), '--ros-args', '--params-file', str(files[n]),

@@ -1,0 +1,265 @@
+"""Lockstep speed of the node suite against a bare ring of processes, measured in one run.
+
+1. **suite**: ``remus-sim run`` of a scenario (default: the Appendix A mission) in lockstep;
+   steps/s = states / the dynamics node's stepping time (from its log: first step to stop), and
+   the real-time factor = simulated time / that wall time.
+2. **bare ring**: the same processes' message pattern with no computing: a ``dynamics`` stand-in
+   publishes /clock, the NED state, the Odometry and the pose; a ``sonar`` answers each state
+   with a PointCloud2 and a LaserScan; an ``autopilot`` answers state + contacts with the debug
+   vector and a JointState rudder; a ``mission`` acks each state; the dynamics waits for rudder
+   and ack, then sends the next state. Same topics, types, QoS, executor and use_sim_time as
+   the suite; payloads are fixed messages of the suite's sizes.
+
+Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-time factor
+(goal >= 50x at dt = 0.0625 s). Usage::
+
+    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import re
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROLES = ('dynamics', 'sonar', 'autopilot', 'mission')
+
+
+# -- the bare ring (each role runs as its own process: bench_lockstep.py --role NAME) ----------
+
+def ring_role(role: str, steps: int, out: str) -> int:
+    import numpy as np
+    from rclpy.node import Node
+
+    from remus_msgs_py import contract as c
+    from remus_msgs_py.convert import (ack_msg, clock_msg, debug_msg, laserscan_from_contacts,
+                                       ns_of, odometry_msg, pointcloud_from_contacts, pose_msg,
+                                       rudder_msg, state_ned_msg)
+    from remus_msgs_py.nodes import NodeExit, spin_node
+    from remus_msgs_py.qos import topic_profile
+    from geometry_msgs.msg import PoseStamped
+    from nav_msgs.msg import Odometry
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState, LaserScan, PointCloud2
+    from std_msgs.msg import Float64MultiArray, Header
+
+    x = (1.0, 2.0, 0.5, 0.01, 0.001)
+    rng = np.array([30.0, 31.0, 32.0])
+    brg = np.array([0.1, 0.12, 0.14])
+
+    class Ring(Node):
+        def __init__(self) -> None:
+            super().__init__(f'ring_{role}', parameter_overrides=[])
+            self.k = 0
+            if role == 'dynamics':
+                self.clock = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
+                self.ned = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
+                self.odom = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
+                self.pose = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
+                self.create_subscription(JointState, c.RUDDER.name, self.on_answer, topic_profile(c.RUDDER))
+                self.create_subscription(Header, c.ACK.name, self.on_answer, topic_profile(c.ACK))
+                self.pending = 0
+                self.started = False
+                self.t0 = 0.0
+                self._ned = Float64MultiArray()
+                self._odom = None
+                self._pose = None
+                self.last_send = 0.0
+            elif role == 'sonar':
+                self.points = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
+                self.scan = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
+                self.pc = pointcloud_from_contacts(0, rng, brg)
+                self.ls = laserscan_from_contacts(0, rng, brg, max_range=110.0, half_fov=math.radians(60))
+            elif role == 'autopilot':
+                self.rudder = self.create_publisher(JointState, c.RUDDER.name, topic_profile(c.RUDDER))
+                self.debug = self.create_publisher(Float64MultiArray, c.DEBUG.name, topic_profile(c.DEBUG))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
+                self.create_subscription(PointCloud2, c.POINTS.name, self.on_points, topic_profile(c.POINTS))
+                self.state_t = None
+                self.points_ns = -1
+                self._rudder = None
+            else:
+                self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
+                self.create_subscription(JointState, c.RUDDER.name, lambda m: None, topic_profile(c.RUDDER))
+                self.create_subscription(Float64MultiArray, c.DEBUG.name, lambda m: None, topic_profile(c.DEBUG))
+
+        # dynamics
+        def send(self) -> None:
+            t = self.k * 0.0625
+            ns = c.stamp_ns(t)
+            self.clock.publish(clock_msg(ns))
+            self.ned.publish(state_ned_msg(t, x, out=self._ned))
+            self._odom = odometry_msg(ns, x, 1.5, out=self._odom)
+            self.odom.publish(self._odom)
+            self._pose = pose_msg(ns, x, out=self._pose)
+            self.pose.publish(self._pose)
+            self.pending = 2
+            self.last_send = time.monotonic()
+
+        def on_answer(self, msg) -> None:
+            stamp = msg.header.stamp if hasattr(msg, 'header') else msg.stamp
+            if ns_of(stamp) != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
+                return
+            self.pending -= 1
+            if self.pending == 0:
+                self.k += 1
+                if self.k >= steps:
+                    wall = time.monotonic() - self.t0
+                    Path(out).write_text(json.dumps({'steps': self.k, 'wall': wall}))
+                    raise NodeExit(0, f'ring: {self.k} steps in {wall:.3f} s')
+                self.send()
+
+        # sonar / autopilot / mission
+        def on_state(self, msg) -> None:
+            t = msg.data[0]
+            ns = c.stamp_ns(t)
+            if role == 'sonar':
+                self.pc.header.stamp = self.ls.header.stamp = self._stamp(ns)
+                self.points.publish(self.pc)
+                self.scan.publish(self.ls)
+            elif role == 'autopilot':
+                self.state_t = t
+                self.try_answer()
+            else:
+                if self.get_publisher_count_ok():
+                    self.ackp.publish(ack_msg(ns, 'mission'))
+
+        def get_publisher_count_ok(self) -> bool:
+            return True
+
+        def _stamp(self, ns: int):
+            from remus_msgs_py.convert import time_msg
+            return time_msg(ns)
+
+        def on_points(self, msg) -> None:
+            self.points_ns = ns_of(msg.header.stamp)
+            self.try_answer()
+
+        def try_answer(self) -> None:
+            if self.state_t is None or c.stamp_ns(self.state_t) != self.points_ns:
+                return
+            t = self.state_t
+            self.debug.publish(debug_msg((t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 30.0)))
+            self._rudder = rudder_msg(c.stamp_ns(t), 0.0, out=self._rudder)
+            self.rudder.publish(self._rudder)
+            self.state_t = None
+
+        def poll_timeout(self) -> float:
+            return 0.1
+
+        def poll(self) -> None:
+            if role != 'dynamics':
+                return
+            now = time.monotonic()
+            if not self.started:
+                if (self.ned.get_subscription_count() >= 3 and self.count_publishers(c.RUDDER.name) >= 1
+                        and self.count_publishers(c.ACK.name) >= 1):
+                    time.sleep(1.0)
+                    self.started = True
+                    self.t0 = time.monotonic()
+                    self.send()
+            elif now - self.last_send > 0.5:
+                self.send()  # resend, as the suite does
+
+    return spin_node(Ring, [sys.argv[0], '--ros-args', '-p', 'use_sim_time:=' +
+                            ('false' if role == 'dynamics' else 'true')])
+
+
+# -- the driver ---------------------------------------------------------------------------------
+
+def env_for(domain: int) -> dict[str, str]:
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    return env
+
+
+def run_ring(steps: int, domain: int, cpus: list[int] | None) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        out = os.path.join(tmp, 'ring.json')
+        procs = []
+        pre = (lambda: os.sched_setaffinity(0, set(cpus))) if cpus else None
+        for role in ('mission', 'autopilot', 'sonar', 'dynamics'):
+            procs.append(subprocess.Popen([sys.executable, __file__, '--role', role, '--steps', str(steps),
+                                           '--out', out], env=env_for(domain), start_new_session=True,
+                                          preexec_fn=pre))
+        try:
+            procs[-1].wait(timeout=600)
+        finally:
+            for p in procs:
+                if p.poll() is None:
+                    p.send_signal(2)
+            for p in procs:
+                try:
+                    p.wait(timeout=10)
+                except subprocess.TimeoutExpired:
+                    p.kill()
+                    p.wait()
+        data = json.loads(Path(out).read_text())
+    return {'steps': data['steps'], 'wall': data['wall'], 'steps_per_s': data['steps'] / data['wall']}
+
+
+_STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
+
+
+def run_suite(scenario: str, domain: int, cpus: list[int] | None, extra: list[str]) -> dict[str, float]:
+    with tempfile.TemporaryDirectory() as tmp:
+        run_dir = Path(tmp) / 'run'
+        cmd = [str(Path(sys.executable).parent / 'remus-sim'), 'run', scenario, '--json',
+               '--run-dir', str(run_dir), '--domain-id', str(domain), *extra]
+        for cpu in cpus or []:
+            cmd += ['--cpu', str(cpu)]
+        proc = subprocess.run(cmd, capture_output=True, text=True)
+        if proc.returncode != 0:
+            raise SystemExit(f'suite run failed ({proc.returncode}):\n{proc.stderr[-2000:]}')
+        start = stop = None
+        for line in (run_dir / 'dynamics.log').read_text().splitlines():
+            m = _STAMP.search(line)
+            if not m:
+                continue
+            if 'starting' in m.group(2):
+                start = float(m.group(1))
+            if 'stopped stepping' in m.group(2) or 'duration' in m.group(2):
+                stop = float(m.group(1))
+        mission = json.loads((run_dir / 'mission.json').read_text())
+        summary = json.loads((run_dir / 'summary.json').read_text())
+    steps = mission['states']
+    wall = stop - start
+    sim = summary['duration']
+    return {'steps': steps, 'wall': wall, 'steps_per_s': steps / wall, 'rtf': sim / wall,
+            'launcher_wall': summary['run']['wall']}
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    ap.add_argument('--role', choices=ROLES)
+    ap.add_argument('--out', default='')
+    ap.add_argument('--steps', type=int, default=3000, help='bare ring steps (default 3000)')
+    ap.add_argument('--scenario', default='appendix_a')
+    ap.add_argument('--cpu', type=int, action='append', default=None, help='pin every process (repeatable)')
+    ap.add_argument('--domain-id', type=int, default=90 + os.getpid() % 10)
+    ap.add_argument('--suite-arg', action='append', default=[], help='extra remus-sim run argument')
+    a = ap.parse_args()
+    if a.role:
+        return ring_role(a.role, a.steps, a.out)
+    ring = run_ring(a.steps, a.domain_id, a.cpu)
+    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.suite_arg)
+    ratio = suite['steps_per_s'] / ring['steps_per_s']
+    print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
+    print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
+          f"{suite['rtf']:.1f}x real time ({a.scenario}; launcher wall incl. start/stop {suite['launcher_wall']:.1f} s)")
+    print(f"ratio suite / bare ring = {ratio:.3f}  (goal >= 0.90); real-time factor goal >= 50x")
+    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu}))
+    return 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

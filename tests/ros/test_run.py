@@ -1,0 +1,160 @@
+"""remus-sim run through the real node processes: outcome, summary, determinism, shutdown, errors.
+
+Each test starts ``remus-sim run`` (which starts remus-mission, -autopilot, -sonar and -dynamics
+as their own processes) on a domain of its own, checks while it runs where that matters, then
+checks exit codes, the run folder and that no process was left behind.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remus_mission.results import read_csv
+from remus_mission.runner import COLUMNS, compile_scenario, run
+from remus_mission.scenario import load_scenario
+
+from .conftest import (BIN, DATA, assert_no_orphans, next_domain, processes_mentioning, ros_env,
+                       run_sim, sim_command, wait_for)
+
+OBSTACLE = str(DATA / 'short_obstacle.yaml')
+STRAIGHT = str(DATA / 'short_straight.yaml')
+
+
+def local_json(scenario: str, *extra: str) -> dict:
+    out = subprocess.run(sim_command('local', scenario, '--json', *extra), capture_output=True, text=True)
+    assert out.returncode in (0, 1), out.stderr
+    return json.loads(out.stdout)
+
+
+def trajectory(run_dir: Path) -> np.ndarray:
+    cols = read_csv(run_dir / 'trajectory.csv')
+    return np.column_stack([cols[c] for c in COLUMNS])
+
+
+def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    proc = run_sim(['run', OBSTACLE, '--json', '--run-dir', str(run_dir)], domain)
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout) == local_json(OBSTACLE)
+    for name in ('summary.json', 'mission.json', 'trajectory.csv', 'scenario.yaml',
+                 'dynamics.log', 'sonar.log', 'autopilot.log', 'mission.log'):
+        assert (run_dir / name).exists(), name
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['completed'] and summary['run']['exit_codes'] == {
+        'mission': 0, 'autopilot': 0, 'sonar': 0, 'dynamics': 0}
+    assert summary['psi_oa_max_deg'] > 1.0  # the sonar saw the cluster and the avoidance acted
+    assert_no_orphans(run_dir)
+
+
+def test_the_text_summary_is_the_local_one(tmp_path, domain):
+    proc = run_sim(['run', OBSTACLE, '--run-dir', str(tmp_path / 'run')], domain)
+    local = subprocess.run(sim_command('local', OBSTACLE), capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout == local.stdout
+
+
+def test_two_runs_give_identical_state_sequences_equal_to_the_runner(tmp_path):
+    runs = [tmp_path / 'a', tmp_path / 'b']
+    procs = [subprocess.Popen(sim_command('run', OBSTACLE, '--json', '--run-dir', str(d),
+                                          '--domain-id', str(dom), '--cpu', str(cpu)),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ros_env(dom))
+             for d, dom, cpu in zip(runs, (next_domain(), next_domain()), (0, 1))]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+    a, b = trajectory(runs[0]), trajectory(runs[1])
+    np.testing.assert_array_equal(a, b)  # decoded doubles, bit for bit
+    log = run(compile_scenario(load_scenario(OBSTACLE)))
+    np.testing.assert_array_equal(a, log.data)
+
+
+def test_a_mission_that_runs_out_of_time_is_reported_as_not_completed(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    proc = run_sim(['run', str(DATA / 'short_timeout.yaml'), '--json', '--run-dir', str(run_dir)], domain)
+    assert proc.returncode == 1, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc == local_json(str(DATA / 'short_timeout.yaml'))
+    assert not doc['completed']
+    assert json.loads((run_dir / 'mission.json').read_text())['state'] == 'aborted'
+    assert_no_orphans(run_dir)
+
+
+@pytest.mark.parametrize('left_out, named', [
+    ('sonar', '/remus/sonar/points'),
+    ('autopilot', 'rudder publisher on /remus/rudder'),
+])
+def test_a_missing_node_fails_with_a_timeout_naming_it(tmp_path, domain, left_out, named):
+    run_dir = tmp_path / 'run'
+    t0 = time.monotonic()
+    proc = run_sim(['run', OBSTACLE, '--run-dir', str(run_dir), f'--no-{left_out}', '--timeout', '2'],
+                   domain, timeout=60)
+    assert proc.returncode == 3
+    assert named in proc.stderr, proc.stderr
+    assert 'last lines of' in proc.stderr
+    assert time.monotonic() - t0 < 40
+    assert_no_orphans(run_dir)
+
+
+def _start_run(run_dir: Path, domain: int, *extra: str) -> subprocess.Popen[str]:
+    return subprocess.Popen(sim_command('run', 'appendix_a', '--run-dir', str(run_dir), '--domain-id',
+                                        str(domain), *extra),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=ros_env(domain))
+
+
+def test_ctrl_c_stops_every_node_cleanly(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    proc = _start_run(run_dir, domain)
+    wait_for(run_dir / 'progress.json', 30)
+    time.sleep(1.0)
+    assert len(processes_mentioning(str(run_dir))) >= 4
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 130, err
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert all(code == 0 for code in summary['run']['exit_codes'].values()), summary['run']
+    assert_no_orphans(run_dir)
+
+
+def test_a_node_that_dies_ends_the_run_with_the_tail_of_its_log(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    proc = _start_run(run_dir, domain)
+    wait_for(run_dir / 'progress.json', 30)
+    sonar = [pid for pid, cmd in processes_mentioning(str(run_dir)) if 'sonar.params.yaml' in cmd]
+    assert sonar
+    for pid in sonar:
+        subprocess.run(['kill', '-KILL', str(pid)], check=False)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == 3
+    assert 'sonar exited' in err and 'last lines of' in err and 'sonar.log' in err
+    assert_no_orphans(run_dir)
+
+
+def test_realtime_mode_completes_paced_by_the_wall_clock(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    t0 = time.monotonic()
+    proc = run_sim(['run', STRAIGHT, '--json', '--run-dir', str(run_dir), '--mode', 'realtime',
+                    '--rate', '8'], domain, timeout=60)
+    wall = time.monotonic() - t0
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc['completed']
+    assert wall >= doc['mission_time'] / 8 * 0.9  # paced: not faster than the rate allows
+    assert_no_orphans(run_dir)
+
+
+def test_two_runs_on_one_machine_get_different_domains(tmp_path):
+    procs = [subprocess.Popen(sim_command('run', OBSTACLE, '--run-dir', str(tmp_path / n)),
+                              stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+             for n in ('a', 'b')]
+    for p in procs:
+        _, err = p.communicate(timeout=120)
+        assert p.returncode == 0, err
+    domains = {json.loads((tmp_path / n / 'summary.json').read_text())['run']['domain_id'] for n in 'ab'}
+    assert len(domains) == 2

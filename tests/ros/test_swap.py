@@ -1,0 +1,72 @@
+"""Swapping nodes: an independent heading-hold autopilot, and a stand-in sonar driver.
+
+Both replacements are separate processes written in this folder against the topic contract
+only; the launcher leaves the replaced node out with --no-<node>.
+"""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from remus_mission.results import read_csv
+
+from .conftest import DATA, assert_no_orphans, ros_env, run_sim
+
+HERE = Path(__file__).parent
+
+
+def _helper(script: str, domain: int, *args: str) -> subprocess.Popen[bytes]:
+    return subprocess.Popen([sys.executable, str(HERE / script), *args], env=ros_env(domain),
+                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+
+
+def _stop(p: subprocess.Popen[bytes]) -> None:
+    p.send_signal(2)
+    try:
+        p.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        p.kill()
+        p.wait()
+
+
+def test_an_independent_heading_hold_autopilot_completes_the_mission(tmp_path, domain):
+    run_dir = tmp_path / 'run'
+    helper = _helper('foreign_autopilot.py', domain)
+    try:
+        proc = run_sim(['run', str(DATA / 'short_straight.yaml'), '--json', '--run-dir', str(run_dir),
+                        '--no-autopilot'], domain, timeout=90)
+    finally:
+        _stop(helper)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc['completed'] and doc['waypoints'] == [{'index': 0, 'time': doc['mission_time']}]
+    cols = read_csv(run_dir / 'trajectory.csv')
+    assert np.all(np.isfinite(cols['rudder']))  # every state was answered by the foreign autopilot
+    assert abs(cols['psi'][-1]) < abs(cols['psi'][0])  # it turned from 10 deg towards the goal
+    assert_no_orphans(run_dir)
+
+
+@pytest.mark.parametrize('contacts_input', ['scan', 'points'])
+def test_a_sonar_driver_on_remapped_topics_feeds_the_autopilot(tmp_path, domain, contacts_input):
+    run_dir = tmp_path / 'run'
+    cluster = [f'{25.0 + i},{1.5 + j}' for i in range(3) for j in range(3)]  # short_obstacle's points
+    helper = _helper('foreign_sonar.py', domain, '/driver/scan', '/driver/points', *cluster)
+    try:
+        proc = run_sim(['run', str(DATA / 'short_obstacle.yaml'), '--json', '--run-dir', str(run_dir),
+                        '--no-sonar', '--remap', 'autopilot:/remus/sonar/scan:=/driver/scan',
+                        '--remap', 'autopilot:/remus/sonar/points:=/driver/points',
+                        '--param', f'autopilot:contacts_input:={contacts_input}'], domain, timeout=90)
+    finally:
+        _stop(helper)
+    assert proc.returncode == 0, proc.stderr
+    doc = json.loads(proc.stdout)
+    assert doc['completed']
+    assert doc['psi_oa_max_deg'] > 1.0  # the driver's contacts reached the avoidance law
+    cols = read_csv(run_dir / 'trajectory.csv')
+    assert cols['in_window'].max() >= 1
+    assert_no_orphans(run_dir)
