@@ -13,7 +13,10 @@
 Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-time factor
 (goal >= 50x at dt = 0.0625 s). Usage::
 
-    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
+    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0] [--record]
+
+``--record`` adds a recorder stand-in (every contract topic, raw, acking each state) as a lockstep
+participant to both; the real recorder (issue 4) is not in this tree yet.
 """
 from __future__ import annotations
 
@@ -28,12 +31,12 @@ import tempfile
 import time
 from pathlib import Path
 
-ROLES = ('dynamics', 'sonar', 'autopilot', 'mission')
+ROLES = ('dynamics', 'sonar', 'autopilot', 'mission', 'recorder')
 
 
 # -- the bare ring (each role runs as its own process: bench_lockstep.py --role NAME) ----------
 
-def ring_role(role: str, steps: int, out: str) -> int:
+def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
     import numpy as np
     from rclpy.node import Node
 
@@ -85,11 +88,21 @@ def ring_role(role: str, steps: int, out: str) -> int:
                 self.state_t = None
                 self.points_ns = -1
                 self._rudder = None
-            else:
+            elif role == 'mission':
                 self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
                 self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
                 self.create_subscription(JointState, c.RUDDER.name, lambda m: None, topic_profile(c.RUDDER))
                 self.create_subscription(Float64MultiArray, c.DEBUG.name, lambda m: None, topic_profile(c.DEBUG))
+            else:  # recorder stand-in: every contract topic as raw CDR, ack on the NED state
+                import importlib
+                self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
+                for topic in c.TOPICS:
+                    pkg, _, name = topic.type.split('/')
+                    cls = getattr(importlib.import_module(f'{pkg}.msg'), name)
+                    if topic.name == c.STATE_NED.name:
+                        self.create_subscription(cls, topic.name, self.on_raw_state, topic_profile(topic), raw=True)
+                    else:
+                        self.create_subscription(cls, topic.name, lambda m: None, topic_profile(topic), raw=True)
 
         # dynamics
         def send(self) -> None:
@@ -97,11 +110,13 @@ def ring_role(role: str, steps: int, out: str) -> int:
             ns = c.stamp_ns(t)
             self.clock.publish(clock_msg(ns))
             self.ned.publish(state_ned_msg(t, x, out=self._ned))
-            self._odom = odometry_msg(ns, x, 1.5, out=self._odom)
-            self.odom.publish(self._odom)
-            self._pose = pose_msg(ns, x, out=self._pose)
-            self.pose.publish(self._pose)
-            self.pending = 2
+            if not skip or self.odom.get_subscription_count():  # as the suite's skip_unsubscribed
+                self._odom = odometry_msg(ns, x, 1.5, out=self._odom)
+                self.odom.publish(self._odom)
+            if not skip or self.pose.get_subscription_count():
+                self._pose = pose_msg(ns, x, out=self._pose)
+                self.pose.publish(self._pose)
+            self.pending = 3 if not skip else 2
             self.last_send = time.monotonic()
 
         def on_answer(self, msg) -> None:
@@ -124,13 +139,19 @@ def ring_role(role: str, steps: int, out: str) -> int:
             if role == 'sonar':
                 self.pc.header.stamp = self.ls.header.stamp = self._stamp(ns)
                 self.points.publish(self.pc)
-                self.scan.publish(self.ls)
+                if not skip or self.scan.get_subscription_count():
+                    self.scan.publish(self.ls)
             elif role == 'autopilot':
                 self.state_t = t
                 self.try_answer()
             else:
                 if self.get_publisher_count_ok():
                     self.ackp.publish(ack_msg(ns, 'mission'))
+
+        def on_raw_state(self, data: bytes) -> None:
+            import struct
+            t = struct.unpack_from('<d', data, len(data) - 48)[0]  # data[0] of [t, n, e, psi, v, r]
+            self.ackp.publish(ack_msg(c.stamp_ns(t), 'recorder'))
 
         def get_publisher_count_ok(self) -> bool:
             return True
@@ -160,8 +181,8 @@ def ring_role(role: str, steps: int, out: str) -> int:
                 return
             now = time.monotonic()
             if not self.started:
-                if (self.ned.get_subscription_count() >= 3 and self.count_publishers(c.RUDDER.name) >= 1
-                        and self.count_publishers(c.ACK.name) >= 1):
+                if (self.ned.get_subscription_count() >= (3 if skip else 4) and self.count_publishers(c.RUDDER.name) >= 1
+                        and self.count_publishers(c.ACK.name) >= (1 if skip else 2)):
                     time.sleep(1.0)
                     self.started = True
                     self.t0 = time.monotonic()
@@ -182,14 +203,15 @@ def env_for(domain: int) -> dict[str, str]:
     return env
 
 
-def run_ring(steps: int, domain: int, cpus: list[int] | None) -> dict[str, float]:
+def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = False) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'ring.json')
         procs = []
         pre = (lambda: os.sched_setaffinity(0, set(cpus))) if cpus else None
-        for role in ('mission', 'autopilot', 'sonar', 'dynamics'):
+        for role in (('recorder',) if record else ()) + ('mission', 'autopilot', 'sonar', 'dynamics'):
             procs.append(subprocess.Popen([sys.executable, __file__, '--role', role, '--steps', str(steps),
-                                           '--out', out], env=env_for(domain), start_new_session=True,
+                                           '--out', out, *(['--record'] if record else [])],
+                                          env=env_for(domain), start_new_session=True,
                                           preexec_fn=pre))
         try:
             procs[-1].wait(timeout=600)
@@ -210,16 +232,23 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None) -> dict[str, float
 _STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
 
 
-def run_suite(scenario: str, domain: int, cpus: list[int] | None, extra: list[str]) -> dict[str, float]:
+def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool) -> dict[str, float]:
+    """The suite through the launcher's Python API (what ``remus-sim run`` calls); with ``record``
+    a recorder stand-in (this file's ``recorder`` role: every contract topic, raw) is an extra
+    lockstep participant, as the real recorder will be."""
+    from remus_mission.launch.orchestrate import RunPlan, execute
+    from remus_mission.launch.procs import ProcessSpec
+    from remus_mission.scenario import find_scenario, load_scenario
+
+    s = load_scenario(find_scenario(scenario))
     with tempfile.TemporaryDirectory() as tmp:
-        run_dir = Path(tmp) / 'run'
-        cmd = [str(Path(sys.executable).parent / 'remus-sim'), 'run', scenario, '--json',
-               '--run-dir', str(run_dir), '--domain-id', str(domain), *extra]
-        for cpu in cpus or []:
-            cmd += ['--cpu', str(cpu)]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            raise SystemExit(f'suite run failed ({proc.returncode}):\n{proc.stderr[-2000:]}')
+        run_dir = Path(tmp)
+        extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
+                             participant='recorder'),) if record else ()
+        result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
+                                 cpus=tuple(cpus) if cpus else None))
+        if not result.ok:
+            raise SystemExit(f'suite run failed: {result.message}\n' + (run_dir / 'dynamics.log').read_text()[-2000:])
         start = stop = None
         for line in (run_dir / 'dynamics.log').read_text().splitlines():
             m = _STAMP.search(line)
@@ -230,12 +259,11 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, extra: list[st
             if 'stopped stepping' in m.group(2) or 'duration' in m.group(2):
                 stop = float(m.group(1))
         mission = json.loads((run_dir / 'mission.json').read_text())
-        summary = json.loads((run_dir / 'summary.json').read_text())
     steps = mission['states']
     wall = stop - start
-    sim = summary['duration']
+    sim = (steps - 1) * s.dt
     return {'steps': steps, 'wall': wall, 'steps_per_s': steps / wall, 'rtf': sim / wall,
-            'launcher_wall': summary['run']['wall']}
+            'launcher_wall': result.wall}
 
 
 def main() -> int:
@@ -246,18 +274,20 @@ def main() -> int:
     ap.add_argument('--scenario', default='appendix_a')
     ap.add_argument('--cpu', type=int, action='append', default=None, help='pin every process (repeatable)')
     ap.add_argument('--domain-id', type=int, default=90 + os.getpid() % 10)
-    ap.add_argument('--suite-arg', action='append', default=[], help='extra remus-sim run argument')
+    ap.add_argument('--record', action='store_true',
+                    help='add a recorder stand-in (subscribes to every contract topic, acks each state) '
+                         'as a lockstep participant to both the suite and the ring')
     a = ap.parse_args()
     if a.role:
-        return ring_role(a.role, a.steps, a.out)
-    ring = run_ring(a.steps, a.domain_id, a.cpu)
-    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.suite_arg)
+        return ring_role(a.role, a.steps, a.out, not a.record)
+    ring = run_ring(a.steps, a.domain_id, a.cpu, a.record)
+    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record)
     ratio = suite['steps_per_s'] / ring['steps_per_s']
     print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
     print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
           f"{suite['rtf']:.1f}x real time ({a.scenario}; launcher wall incl. start/stop {suite['launcher_wall']:.1f} s)")
     print(f"ratio suite / bare ring = {ratio:.3f}  (goal >= 0.90); real-time factor goal >= 50x")
-    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu}))
+    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu, 'record': a.record}))
     return 0
 
 

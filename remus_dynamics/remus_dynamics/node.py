@@ -87,6 +87,7 @@ class RunParams:
     current: CurrentParams = CurrentParams()
     lockstep: LockstepParams = LockstepParams()
     publish_clock: bool = True
+    skip_unsubscribed: bool = True
 
     def __post_init__(self) -> None:
         if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
@@ -152,16 +153,23 @@ class DynamicsNode(Node):
         return self.step * self.p.dt
 
     def publish_state(self) -> None:
-        """Publish the current state on every state topic (clock first, NED hot path next)."""
+        """Publish the current state on every state topic (clock first, NED hot path next).
+
+        With ``skip_unsubscribed`` the Odometry and the pose are not built for nobody; a run with
+        a recording participant turns that off, so no subscriber matching late can miss one.
+        """
         t = self.t()
         ns = c.stamp_ns(t)
         if self.p.publish_clock:
             self.clock_pub.publish(clock_msg(ns))
         self.ned_pub.publish(state_ned_msg(t, self.x, out=self._ned))
-        self._odom = odometry_msg(ns, self.x, self.model.speed, self.current, out=self._odom)
-        self.odom_pub.publish(self._odom)
-        self._pose = pose_msg(ns, self.x, out=self._pose)
-        self.pose_pub.publish(self._pose)
+        skip = self.p.skip_unsubscribed
+        if not skip or self.odom_pub.get_subscription_count():
+            self._odom = odometry_msg(ns, self.x, self.model.speed, self.current, out=self._odom)
+            self.odom_pub.publish(self._odom)
+        if not skip or self.pose_pub.get_subscription_count():
+            self._pose = pose_msg(ns, self.x, out=self._pose)
+            self.pose_pub.publish(self._pose)
         self.last_send = time.monotonic()
 
     def send_step(self) -> None:

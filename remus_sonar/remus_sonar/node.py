@@ -45,7 +45,9 @@ class SonarNode(Node):
         if north.shape != east.shape:
             raise ConfigError(source, 'obstacles', f'north and east need the same length, got '
                               f'{north.size} and {east.size}')
-        opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0}, '')
+        opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0,
+                                      'skip_unsubscribed': True}, '')
+        self.skip_unsubscribed = bool(opts['skip_unsubscribed'])
         self.state_input: Literal['ned', 'odometry'] = opts['state_input']
         if self.state_input not in ('ned', 'odometry'):
             raise ConfigError(source, 'state_input', f"expected 'ned' or 'odometry', got {self.state_input!r}")
@@ -60,7 +62,7 @@ class SonarNode(Node):
             self.create_subscription(Odometry, c.STATE.name, self.on_odometry, topic_profile(c.STATE))
         self.next_ping: float | None = None
         self.psi_prev: float | None = None
-        self.last: tuple[int, PointCloud2, LaserScan] | None = None
+        self.last: tuple[int, PointCloud2, LaserScan | None] | None = None
         self.bad_messages = 0
         self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '
                                f'field of view {params.field_of_view_deg} deg, ping period '
@@ -84,17 +86,20 @@ class SonarNode(Node):
         if self.last is not None and ns <= self.last[0]:
             if ns == self.last[0]:
                 self.points_pub.publish(self.last[1])
-                self.scan_pub.publish(self.last[2])
+                if self.last[2] is not None:
+                    self.scan_pub.publish(self.last[2])
             return
         if not ping_due(t, self.next_ping):
             return
         self.next_ping = t + self.sonar.ping_period
         contacts = ping(self.sonar, north, east, psi)
         points = pointcloud_from_contacts(ns, contacts.range, contacts.bearing)
-        scan = laserscan_from_contacts(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
-                                       half_fov=self.half_fov, increment=self.increment)
         self.points_pub.publish(points)
-        self.scan_pub.publish(scan)
+        scan = None
+        if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():
+            scan = laserscan_from_contacts(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
+                                           half_fov=self.half_fov, increment=self.increment)
+            self.scan_pub.publish(scan)
         self.last = (ns, points, scan)
 
     def _bad(self, exc: Exception) -> None:

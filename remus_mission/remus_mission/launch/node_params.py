@@ -38,13 +38,14 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
         'dynamics': {
             'vehicle': vehicle, 'dynamics': to_mapping(s.dynamics),
             'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate,
-            'silence_timeout': timeout,
+            'silence_timeout': timeout, 'skip_unsubscribed': set(participants) <= {'mission'},
             'start': to_mapping(s.start), 'current': to_mapping(s.current),
             'lockstep': {'participants': list(participants), 'timeout': timeout,
                          'startup_timeout': max(3.0 * timeout, 6.0)},
         },
         'sonar': {
             'use_sim_time': True, 'sonar': to_mapping(s.sonar),
+            'skip_unsubscribed': set(participants) <= {'mission'},
             'obstacles': {'north': [float(v) for v in pts[:, 0]], 'east': [float(v) for v in pts[:, 1]]},
         },
         'autopilot': {
