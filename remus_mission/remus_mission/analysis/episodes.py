@@ -3,10 +3,12 @@
 An episode is a maximal run of steps with psi_oa != 0 (Thesis eq. 50 had contacts in its
 window). For each, from the logged columns and the scenario:
 
-* ``onset_range`` [m]: distance from the vehicle to the nearest obstacle point when it starts
-  (a larger value is an earlier reaction), and that obstacle;
-* ``turn``: the side the law first commands, from the sign of psi_oa at the onset: psi_oa > 0
-  raises the commanded heading, a turn to starboard (Thesis eq. 51, psi positive clockwise);
+* ``onset_range`` [m]: distance from the vehicle to the obstacle point that started it (the
+  nearest point inside the sonar's field of view and the range weighting's zero point b, else
+  the nearest point): a larger value is an earlier reaction; and that obstacle;
+* ``turn``: the side the law first commands, from the sign of psi_oa summed over the first
+  ``initiate`` seconds (the first pings may flicker): psi_oa > 0 raises the commanded
+  heading, a turn to starboard (Thesis eq. 51, psi positive clockwise);
 * ``passed_on``: the side of the vehicle the obstacle is on at closest approach ('starboard'
   means the vehicle went round it by the left);
 * ``rudder_peak`` [rad] in the first ``initiate`` seconds and whether it reached the limit;
@@ -80,9 +82,14 @@ def avoidance_episodes(run: Run, *, initiate: float = 5.0, settle: float = 30.0,
     edges = np.diff(np.concatenate([[0], active.astype(np.int8), [0]]))
     starts, stops = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
     out = []
+    half_fov = math.radians(run.scenario.sonar.field_of_view_deg) / 2.0
+    reach = run.scenario.autopilot.avoidance.range_breakpoints[1]
     for a, b in zip(starts, stops):
         d0 = np.hypot(pts[:, 0] - north[a], pts[:, 1] - east[a])
-        k = int(np.argmin(d0))
+        brg0 = np.arctan2(pts[:, 1] - east[a], pts[:, 0] - north[a]) - psi[a]
+        brg0 = np.mod(brg0 + np.pi, 2.0 * np.pi) - np.pi
+        seen = np.flatnonzero((np.abs(brg0) <= half_fov) & (d0 <= reach))
+        k = int(seen[np.argmin(d0[seen])]) if seen.size else int(np.argmin(d0))
         mine = pts[owner == owner[k]]
         window = slice(a, min(len(t), b + 1 + int(settle / dt)))
         d = np.min(np.hypot(mine[None, :, 0] - north[window, None],
@@ -101,7 +108,7 @@ def avoidance_episodes(run: Run, *, initiate: float = 5.0, settle: float = 30.0,
         back = np.flatnonzero(np.abs(cte[c:leg_end]) < on_track)
         out.append(Episode(
             start=float(t[a]), end=float(t[b]), obstacle=names[int(owner[k])],
-            onset_range=float(d0[k]), turn='starboard' if psi_oa[a] > 0 else 'port',
+            onset_range=float(d0[k]), turn='starboard' if psi_oa[first].sum() > 0 else 'port',
             closest_time=float(t[c]), clearance=float(d[c - a]),
             passed_on='starboard' if bearing > 0 else 'port', rudder_peak=peak,
             saturated=abs(peak) >= limit * (1.0 - 1e-9), offset=offset,
