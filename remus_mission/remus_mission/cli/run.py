@@ -63,6 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     for name in NODE_NAMES:
         parser.add_argument(f'--no-{name}', dest=f'no_{name}', action='store_true',
                             help=f'do not start remus-{name} (start your own in its place)')
+    from .record import add_run_arguments
+    add_run_arguments(parser)  # --record BAG / --no-record (the recorder's EXTRA_PROCESS_HOOKS entry)
 
 
 def _progress_printer(stream: Any) -> Any:

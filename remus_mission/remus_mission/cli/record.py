@@ -1,0 +1,150 @@
+"""``remus-sim record BAG.mcap``: record a live graph; and ``remus-sim run --record / --no-record``.
+
+``record`` runs the recorder (:mod:`remus_mission.recorder_node`) in this process against
+whatever is on the ROS domain (``ROS_DOMAIN_ID`` or ``--domain-id``) until Ctrl-C, then
+finalises the bag. ``run`` records every run by default into ``<run folder>/run.mcap``; in
+lockstep the recorder is a lockstep participant named ``recorder``, so the dynamics waits for
+it and nothing can be lost (see ``docs/recording.md``).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from remus_msgs_py.params import to_mapping
+from remus_msgs_py.rosparams import params_file
+
+from ..recorder import LockstepParams, RecorderParams
+from . import UsageError
+from .common import check_writable
+
+__all__ = ['HELP', 'RECORDER_PARTICIPANT', 'add_arguments', 'add_run_arguments', 'main',
+           'recorder_argv', 'run_recorder_processes']
+
+HELP = 'record a live remus-sim (or any ROS 2) graph to an MCAP bag until Ctrl-C'
+RECORDER_PARTICIPANT = 'recorder'
+"""The lockstep ack name of the recorder that ``remus-sim run`` starts."""
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument('output', type=Path, metavar='BAG.mcap', help='bag file to write')
+    parser.add_argument('--topics', nargs='+', default=None, metavar='TOPIC',
+                        help='topics to record (default: every contract topic; with --regex: none)')
+    parser.add_argument('--regex', default='', metavar='RE',
+                        help='also record every topic whose whole name matches RE')
+    parser.add_argument('--exclude', default='', metavar='RE', help='never record topics matching RE')
+    parser.add_argument('--scenario', type=Path, default=None, metavar='FILE.yaml',
+                        help='scenario YAML to store in the bag (remus-sim info shows it)')
+    parser.add_argument('--lockstep', default='', metavar='NAME',
+                        help='take part in the lockstep handshake as NAME (the dynamics must list '
+                             'NAME in lockstep.participants)')
+    parser.add_argument('--ping-period', type=float, default=None, metavar='S',
+                        help='with --lockstep: also await the sonar contacts when a ping is due')
+    parser.add_argument('--system-time', action='store_true',
+                        help='log times from the system clock instead of /clock')
+    parser.add_argument('--domain-id', type=int, default=None, metavar='N', help='ROS domain id')
+    parser.add_argument('--force', action='store_true', help='overwrite BAG.mcap if it exists')
+
+
+def recorder_argv(params: dict[str, Any], *, use_sim_time: bool = True) -> list[str]:
+    """``--ros-args`` for ``remus-recorder`` setting ``params`` (nested, as RecorderParams)."""
+    argv = ['--ros-args', '-p', f'use_sim_time:={"true" if use_sim_time else "false"}']
+    for name, value in _flat(params).items():
+        argv += ['-p', f'{name}:={json.dumps(value)}']  # JSON is YAML, strings stay strings
+    return argv
+
+
+def _flat(params: dict[str, Any], prefix: str = '') -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in params.items():
+        name = f'{prefix}.{key}' if prefix else key
+        if isinstance(value, dict):
+            out.update(_flat(value, name))
+        else:
+            out[name] = value
+    return out
+
+
+def main(args: argparse.Namespace) -> int:
+    check_writable(args.output, args.force)
+    if args.scenario is not None and not args.scenario.is_file():
+        raise UsageError(f'{args.scenario}: no such scenario file')
+    if args.ping_period is not None and not args.lockstep:
+        raise UsageError('--ping-period only makes sense with --lockstep NAME')
+    if args.domain_id is not None:
+        if not 0 <= args.domain_id <= 232:
+            raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
+        os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
+    params: dict[str, Any] = {'output': str(args.output), 'overwrite': bool(args.force)}
+    if args.topics is not None:
+        params['topics'] = list(args.topics)
+    elif args.regex:
+        params['topics'] = ['']  # nothing by name; an empty string is never a topic
+    if args.regex:
+        params['regex'] = args.regex
+    if args.exclude:
+        params['exclude'] = args.exclude
+    if args.scenario is not None:
+        params['scenario_file'] = str(args.scenario.resolve())
+    if args.lockstep:
+        params['lockstep'] = {'name': args.lockstep}
+        if args.ping_period is not None:
+            params['lockstep']['ping_period'] = args.ping_period
+    from ..recorder_node import main as recorder_main
+    return recorder_main(['remus-sim-record', *recorder_argv(params,
+                                                              use_sim_time=not args.system_time)])
+
+
+# -- remus-sim run --record PATH / --no-record ------------------------------------------------
+
+def add_run_arguments(parser: argparse.ArgumentParser) -> None:
+    """Add ``--record`` / ``--no-record`` to the ``run`` parser and register the process hook."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument('--record', type=Path, default=None, metavar='BAG.mcap',
+                       help='record the run to this MCAP bag (default: <run folder>/run.mcap)')
+    group.add_argument('--no-record', dest='no_record', action='store_true',
+                       help='do not record the run')
+    from .run import EXTRA_PROCESS_HOOKS
+    if run_recorder_processes not in EXTRA_PROCESS_HOOKS:
+        EXTRA_PROCESS_HOOKS.append(run_recorder_processes)
+
+
+def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]:
+    """The recorder process of a ``remus-sim run`` (none with ``--no-record``).
+
+    Lockstep: the recorder acknowledges each state once it holds the state, the rudder, the
+    debug vector and (when a ping is due, the scenario's ``sonar.ping_period``) the contacts.
+    Realtime: it is only present (the dynamics starts once its ack publisher exists, which it
+    creates after matching the state publishers) and takes everything through keep-all queues.
+    The bag gets the run's resolved scenario (written by the launcher before any process starts).
+    """
+    if getattr(args, 'no_record', False):
+        return []
+    from ..launch.orchestrate import console_command
+    from ..launch.procs import ProcessSpec
+    from .common import scenario_from_args
+    bag = args.record if args.record is not None else run_dir / 'run.mcap'
+    if args.record is not None:
+        check_writable(bag, getattr(args, 'force', False))
+    scenario = scenario_from_args(args)
+    lockstep = args.mode == 'lockstep'
+    timeout = float(getattr(args, 'timeout', 10.0))
+    params = RecorderParams(
+        output=str(Path(bag).resolve()), overwrite=True,
+        scenario_file=str((run_dir / 'scenario.yaml').resolve()),
+        lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
+                                ping_period=scenario.sonar.ping_period if lockstep else -1.0,
+                                timeout=max(timeout / 2.0, 0.5)))
+    files = run_dir / 'recorder.params.yaml'
+    doc = params_file('/**', {**to_mapping(params), 'use_sim_time': True})
+    files.write_text(yaml.safe_dump(doc, sort_keys=True), encoding='utf-8')
+    print(f'recording to {bag}', file=sys.stderr)
+    return [ProcessSpec('recorder', (console_command('remus-recorder'), '--ros-args',
+                                     '--params-file', str(files)),
+                        participant=RECORDER_PARTICIPANT)]

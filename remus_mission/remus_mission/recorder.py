@@ -1,0 +1,415 @@
+"""The recorder's pure core: what to record, the time of each message, when to acknowledge a step.
+
+No rclpy here; :mod:`remus_mission.recorder_node` does the ROS I/O and calls these functions.
+
+* :class:`RecorderParams` (with :class:`LockstepParams`) is every recorder setting, built from ROS
+  parameters with :func:`remus_msgs_py.params.build` so a bad value names its parameter.
+* :class:`TopicFilter` decides which topic names are recorded (a list, a regex, an exclusion).
+* :func:`stamp_rule` / :func:`read_stamp` read the sender's stamp straight out of the CDR bytes
+  (first ``builtin_interfaces/Time`` or ``std_msgs/Header`` field; ``t`` of the contract's
+  ``Float64MultiArray`` layouts), so the recorder never deserialises a message: that stamp is the
+  publish time written to the bag.
+* :class:`StepGate` is the recorder's side of the lockstep handshake
+  (:mod:`remus_msgs_py.lockstep`): the recorder acknowledges state ``x_i`` only once it holds every
+  message of step i it was told to expect, so the dynamics cannot run ahead of it and nothing
+  can be overwritten in a writer's bounded history. The gate is a value; :func:`gate_receive`
+  returns a new gate and the stamps to acknowledge.
+* :class:`SequenceLedger` counts messages per writer from their publication sequence numbers,
+  so a gap (a lost message) is visible in the bag's ``remus_recorder`` metadata record.
+"""
+from __future__ import annotations
+
+import re
+import struct
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import remus_msgs_py.contract as c
+from remus_msgs_py.lockstep import ping_due
+
+from .bag import OfferedQos
+
+__all__ = [
+    'LockstepParams', 'RecorderParams', 'TopicFilter', 'StampRule', 'stamp_rule', 'read_stamp',
+    'read_array_t', 'read_frame_id', 'GatePlan', 'StepGate', 'gate_plan', 'gate_receive',
+    'gate_expire', 'ack_key', 'join_topics', 'SequenceLedger', 'StreamCount', 'offered_from_spec',
+]
+
+_CONTRACT_NAMES = tuple(t.name for t in c.TOPICS)
+
+
+@dataclass(frozen=True)
+class LockstepParams:
+    """The recorder as a lockstep participant (empty ``name``: passive, never acknowledges).
+
+    ``trigger`` is the state topic whose stamp opens a step; ``per_step`` are the topics that
+    carry one message stamped like every state, ``per_ping`` those that carry one when a ping
+    is due (:func:`remus_msgs_py.lockstep.ping_due` with ``ping_period`` [s]; negative: contacts
+    are recorded but not awaited); ``peers`` are the other participants whose acknowledgements
+    must be in before the recorder's. ``timeout`` [s, wall] is how long a step may stay
+    incomplete; after it the missing topics are no longer awaited (logged once), so a node that
+    never publishes one of them cannot stall the run. Only recorded topics are awaited.
+
+    The recorder creates its ack publisher (which the dynamics counts before its first step)
+    only once every awaited topic has a publisher its subscription has matched (or after
+    ``timeout``), so the first state cannot be published before the recorder can receive it.
+    ``acknowledge`` False keeps only that presence (``remus-sim run --mode realtime``: the
+    dynamics waits for the recorder to be present, then never for its acks).
+    """
+
+    name: str = ''
+    peers: tuple[str, ...] = ()
+    trigger: str = c.STATE_NED.name
+    per_step: tuple[str, ...] = (c.CLOCK.name, c.STATE.name, c.STATE_NED.name, c.POSE.name,
+                                 c.RUDDER.name, c.DEBUG.name)
+    per_ping: tuple[str, ...] = (c.POINTS.name, c.SCAN.name)
+    ping_period: float = -1.0
+    timeout: float = 5.0
+    acknowledge: bool = True
+
+    def __post_init__(self) -> None:
+        if self.timeout <= 0.0:
+            raise ValueError(f'lockstep.timeout must be > 0 s, got {self.timeout}')
+        if self.name and self.name in self.peers:
+            raise ValueError(f'lockstep.peers must not contain the recorder itself ({self.name!r})')
+
+
+@dataclass(frozen=True)
+class RecorderParams:
+    """Every recorder setting (ROS parameters of ``remus-recorder``, dotted for ``lockstep``).
+
+    ``output`` is the MCAP file (replaced only with ``overwrite``); a topic is recorded when it is
+    in ``topics`` or matches ``regex`` (``re.fullmatch``), and does not match ``exclude``.
+    ``scenario_file`` (YAML) is stored verbatim in the bag's ``remus_sim`` record.
+    ``flush_period`` [s, wall] bounds what a SIGKILL can lose (a chunk is also closed per second
+    of log time); ``chunk_size`` [bytes] and ``compression`` are passed to the bag writer.
+    ``drain_quiet`` [s] is how long the recorder must see nothing new after a stop request
+    before it closes the file (bounded by ``drain_timeout`` [s]).
+    """
+
+    output: str = 'run.mcap'
+    overwrite: bool = False
+    topics: tuple[str, ...] = _CONTRACT_NAMES
+    regex: str = ''
+    exclude: str = ''
+    scenario_file: str = ''
+    flush_period: float = 1.0
+    chunk_size: int = 768 * 1024
+    compression: Literal['zstd', 'lz4', 'none'] = 'zstd'
+    drain_quiet: float = 0.3
+    drain_timeout: float = 10.0
+    lockstep: LockstepParams = field(default_factory=LockstepParams)
+
+    def __post_init__(self) -> None:
+        if not self.output:
+            raise ValueError('output must name the bag file to write')
+        for name in ('flush_period', 'drain_quiet', 'drain_timeout'):
+            if getattr(self, name) <= 0.0:
+                raise ValueError(f'{name} must be > 0 s, got {getattr(self, name)}')
+        if self.chunk_size <= 0:
+            raise ValueError(f'chunk_size must be > 0 bytes, got {self.chunk_size}')
+        for name in ('regex', 'exclude'):
+            try:
+                re.compile(getattr(self, name))
+            except re.error as exc:
+                raise ValueError(f'{name} {getattr(self, name)!r} is not a regular expression: '
+                                 f'{exc}') from None
+        if not self.topics and not self.regex:
+            raise ValueError('nothing to record: topics is empty and regex is not set')
+
+
+@dataclass(frozen=True)
+class TopicFilter:
+    """Which topic names are recorded (see :class:`RecorderParams`)."""
+
+    names: frozenset[str]
+    regex: str = ''
+    exclude: str = ''
+
+    @staticmethod
+    def of(params: RecorderParams) -> TopicFilter:
+        return TopicFilter(frozenset(params.topics), params.regex, params.exclude)
+
+    def __call__(self, topic: str) -> bool:
+        if self.exclude and re.fullmatch(self.exclude, topic):
+            return False
+        return topic in self.names or bool(self.regex and re.fullmatch(self.regex, topic))
+
+
+# -- stamps straight from CDR ------------------------------------------------------------------
+
+StampRule = Literal['time', 'array_t', 'none']
+"""Where a message's sender stamp is: ``time``, the first field is a ``builtin_interfaces/Time``
+or a ``std_msgs/Header`` (both start with sec, nanosec); ``array_t``, a contract
+``Float64MultiArray`` whose ``data[0]`` is ``t`` [s]; ``none``, no stamp."""
+
+_TIME_FIELDS = frozenset({'builtin_interfaces/Time', 'builtin_interfaces/msg/Time', 'time',
+                          'std_msgs/Header', 'std_msgs/msg/Header', 'Header'})
+_ARRAY_T_TOPICS = frozenset({c.STATE_NED.name, c.DEBUG.name})
+_ENDIAN = {0: '>', 1: '<'}  # CDR_BE, CDR_LE (the second byte of the encapsulation header)
+
+
+def stamp_rule(topic: str, type_name: str, definition: str) -> StampRule:
+    """The :data:`StampRule` of ``topic`` from its type and ``ros2msg`` ``definition`` text."""
+    if topic in _ARRAY_T_TOPICS and type_name == 'std_msgs/msg/Float64MultiArray':
+        return 'array_t'
+    for line in definition.split('\n'):
+        text = line.split('#', 1)[0].strip()
+        if not text or '=' in text:  # blank, comment or constant
+            continue
+        if text.startswith('=' * 8):
+            break
+        return 'time' if text.split()[0] in _TIME_FIELDS else 'none'
+    return 'none'
+
+
+def _endian(data: bytes) -> str | None:
+    return _ENDIAN.get(data[1]) if len(data) >= 4 and data[0] == 0 else None
+
+
+def read_stamp(rule: StampRule, data: bytes) -> int | None:
+    """The sender's stamp [ns] of the CDR message ``data``; None without one or if ``data`` is
+    too short. A zero stamp is returned as 0 (the first state is stamped 0; for other messages
+    the caller treats 0 as "not set")."""
+    if rule == 'none':
+        return None
+    if rule == 'array_t':
+        t = read_array_t(data)
+        return None if t is None else c.stamp_ns(t)
+    end = _endian(data)
+    if end is None or len(data) < 12:
+        return None
+    sec, nanosec = struct.unpack_from(end + 'iI', data, 4)
+    return int(sec * 1_000_000_000 + nanosec)
+
+
+def read_array_t(data: bytes) -> float | None:
+    """``data[0]`` of a CDR ``std_msgs/Float64MultiArray`` (any layout dims), None if empty or
+    malformed. Offsets are aligned from the end of the 4-byte encapsulation header (CDR)."""
+    end = _endian(data)
+    if end is None:
+        return None
+    try:
+        pos = 4
+        (dims,) = struct.unpack_from(end + 'I', data, pos)
+        pos += 4
+        for _ in range(dims):  # MultiArrayDimension: string label, uint32 size, uint32 stride
+            pos = _align(pos, 4)
+            (length,) = struct.unpack_from(end + 'I', data, pos)
+            pos = _align(pos + 4 + length, 4) + 8
+        pos = _align(pos, 4) + 4  # data_offset
+        (count,) = struct.unpack_from(end + 'I', data, pos)
+        if count == 0:
+            return None
+        pos = _align(pos + 4, 8)
+        (t,) = struct.unpack_from(end + 'd', data, pos)
+    except struct.error:
+        return None
+    return float(t)
+
+
+def read_frame_id(data: bytes) -> str | None:
+    """``frame_id`` of a CDR ``std_msgs/Header`` (the lockstep ack's participant name)."""
+    end = _endian(data)
+    if end is None:
+        return None
+    try:
+        (length,) = struct.unpack_from(end + 'I', data, 12)
+        raw = data[16:16 + length]
+    except struct.error:
+        return None
+    if length == 0 or len(raw) != length:
+        return None
+    return raw[:-1].decode('utf-8', 'replace')
+
+
+def _align(pos: int, size: int) -> int:
+    return 4 + (pos - 4 + size - 1) // size * size
+
+
+# -- the lockstep gate -------------------------------------------------------------------------
+
+def ack_key(participant: str) -> str:
+    """The gate's key for an acknowledgement by ``participant``."""
+    return f'ack:{participant}'
+
+
+@dataclass(frozen=True)
+class GatePlan:
+    """What one step needs before the recorder acknowledges it (keys: topic names and
+    :func:`ack_key` of each peer). ``ping_period`` None: contacts are not awaited."""
+
+    trigger: str
+    per_step: frozenset[str]
+    per_ping: frozenset[str]
+    ping_period: float | None
+
+    @property
+    def topics(self) -> frozenset[str]:
+        """Every topic the plan awaits (acks excluded)."""
+        return frozenset(k for k in self.per_step | self.per_ping | {self.trigger}
+                         if not k.startswith('ack:'))
+
+    def without(self, keys: Iterable[str]) -> GatePlan:
+        """The plan no longer awaiting ``keys`` (after a timeout)."""
+        gone = frozenset(keys)
+        return replace(self, per_step=self.per_step - gone, per_ping=self.per_ping - gone)
+
+
+def gate_plan(params: LockstepParams, recorded: Iterable[str]) -> GatePlan | None:
+    """The plan for ``params`` given the recorded topic names; None when the recorder does not
+    acknowledge (no name, ``acknowledge`` off) or does not record the trigger topic."""
+    names = frozenset(recorded)
+    if not params.name or not params.acknowledge or params.trigger not in names:
+        return None
+    per_step = (frozenset(params.per_step) & names) - {params.trigger}
+    per_step |= {ack_key(p) for p in params.peers}
+    per_ping = frozenset(params.per_ping) & names
+    period = params.ping_period if params.ping_period >= 0.0 else None
+    return GatePlan(params.trigger, per_step, per_ping if period is not None else frozenset(),
+                    period)
+
+
+def join_topics(params: LockstepParams, recorded: Iterable[str]) -> frozenset[str]:
+    """Topics that must have a matched publisher before the recorder joins the handshake."""
+    if not params.name:
+        return frozenset()
+    return frozenset(recorded) & (frozenset(params.per_step) | frozenset(params.per_ping)
+                                  | {params.trigger})
+
+
+@dataclass(frozen=True)
+class StepGate:
+    """The gate between steps: ``open`` the stamp [ns] being waited for and what it still
+    misses; ``early`` what arrived for stamps not opened yet; ``acked`` the last stamp
+    acknowledged (-1: none); ``next_ping`` [s] as in the runner (None before the first state)."""
+
+    open: tuple[tuple[int, frozenset[str]], ...] = ()
+    early: Mapping[int, frozenset[str]] = field(default_factory=dict)
+    acked: int = -1
+    next_ping: float | None = None
+
+
+def gate_receive(plan: GatePlan, gate: StepGate, key: str, ns: int | None,
+                 t: float | None = None) -> tuple[StepGate, tuple[int, ...]]:
+    """Take one message (topic name or :func:`ack_key`) stamped ``ns``; return the new gate and
+    the stamps to acknowledge now, oldest first.
+
+    The trigger with a new stamp opens the step (``t`` [s] is the state's time for the ping
+    rule); the trigger with an acknowledged stamp is a re-send and is acknowledged again, as
+    every lockstep participant answers a repeated state. Other messages complete the open step
+    with their stamp or wait in ``early``; stale stamps and unknown keys are ignored.
+    """
+    if ns is None:
+        return gate, ()
+    if key == plan.trigger:
+        if ns <= gate.acked:
+            return gate, (ns,)
+        if any(s == ns for s, _ in gate.open):
+            return gate, ()
+        expected = plan.per_step
+        next_ping = gate.next_ping
+        if plan.ping_period is not None and t is not None and ping_due(t, next_ping):
+            expected = expected | plan.per_ping
+            next_ping = t + plan.ping_period
+        early = dict(gate.early)
+        missing = expected - early.pop(ns, frozenset())
+        early = {s: k for s, k in early.items() if s > ns}
+        gate = replace(gate, open=gate.open + ((ns, missing),), early=early, next_ping=next_ping)
+        return _release(gate)
+    if key not in plan.per_step and key not in plan.per_ping:
+        return gate, ()
+    if any(s == ns for s, _ in gate.open):
+        opened = tuple((s, m - {key}) if s == ns else (s, m) for s, m in gate.open)
+        return _release(replace(gate, open=opened))
+    if ns > gate.acked:
+        early = dict(gate.early)
+        early[ns] = early.get(ns, frozenset()) | {key}
+        return replace(gate, early=early), ()
+    return gate, ()
+
+
+def gate_expire(plan: GatePlan, gate: StepGate) -> tuple[GatePlan, StepGate, tuple[int, ...],
+                                                          frozenset[str]]:
+    """Give up on what the oldest open step misses: the plan without those keys, the gate, the
+    stamps to acknowledge and the keys dropped (for the log)."""
+    if not gate.open:
+        return plan, gate, (), frozenset()
+    dropped = gate.open[0][1]
+    plan = plan.without(dropped)
+    opened = tuple((s, m - dropped) for s, m in gate.open)
+    gate, acks = _release(replace(gate, open=opened))
+    return plan, gate, acks, dropped
+
+
+def _release(gate: StepGate) -> tuple[StepGate, tuple[int, ...]]:
+    """Acknowledge complete steps from the oldest until one is incomplete (acks go in order)."""
+    acks: list[int] = []
+    opened = list(gate.open)
+    while opened and not opened[0][1]:
+        acks.append(opened.pop(0)[0])
+    if not acks:
+        return gate, ()
+    return replace(gate, open=tuple(opened), acked=max(gate.acked, acks[-1])), tuple(acks)
+
+
+# -- loss accounting ---------------------------------------------------------------------------
+
+@dataclass
+class StreamCount:
+    """Messages of one writer: received count, first and last publication sequence numbers,
+    how many numbers were skipped (lost) and how many arrived out of order or twice."""
+
+    count: int = 0
+    first: int = 0
+    last: int = 0
+    missing: int = 0
+    disordered: int = 0
+
+    def as_text(self) -> str:
+        return (f'count={self.count} first_seq={self.first} last_seq={self.last} '
+                f'missing={self.missing} disordered={self.disordered}')
+
+
+class SequenceLedger:
+    """Per-writer counts from the DDS publication sequence number of each message.
+
+    A stream is a topic, or for :data:`~remus_msgs_py.contract.ACK` (one writer per participant)
+    the topic and the participant. A writer numbers its samples 1, 2, ...; a skipped number is a
+    message that this recorder never received. ``first > 1`` means the recorder joined after the
+    writer had published (only a transient-local topic then delivers its last samples).
+    """
+
+    def __init__(self) -> None:
+        self._streams: dict[str, StreamCount] = {}
+
+    def note(self, stream: str, seq: int | None) -> None:
+        s = self._streams.get(stream)
+        if s is None:
+            s = self._streams[stream] = StreamCount()
+        s.count += 1
+        if not seq:
+            return
+        if s.first == 0:
+            s.first = s.last = seq
+        elif seq > s.last:
+            s.missing += seq - s.last - 1
+            s.last = seq
+        else:
+            s.disordered += 1
+
+    @property
+    def streams(self) -> Mapping[str, StreamCount]:
+        return dict(self._streams)
+
+    @property
+    def missing(self) -> int:
+        """Messages known lost, all streams."""
+        return sum(s.missing for s in self._streams.values())
+
+
+def offered_from_spec(spec: c.QosSpec) -> OfferedQos:
+    """The contract QoS as an offered profile (used when no publisher is known yet)."""
+    return OfferedQos(history=spec.history, depth=spec.depth, reliability=spec.reliability,
+                      durability=spec.durability)

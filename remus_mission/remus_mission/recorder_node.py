@@ -1,0 +1,431 @@
+"""``remus-recorder``: record a live remus-sim graph (or any ROS 2 graph) to an MCAP bag.
+
+Messages are taken as serialised CDR bytes and written unchanged (:mod:`remus_mission.bag`);
+the publish time is the sender's stamp read from those bytes, the log time the latest
+``/clock`` the recorder has received (``use_sim_time``, the default in ``remus-sim run``) or the
+system time.
+
+Nothing is lost, by construction:
+
+* every subscription is reliable with ``keep_all`` history, so a sample the DDS layer has
+  received stays queued until the recorder takes it;
+* the recorder takes messages with its own wait-set loop (about 8x the rate of rclpy's
+  ``SingleThreadedExecutor``, see ``bench/bench_recorder.py``), a whole batch per wake-up,
+  merged in DDS receive order so each message is stamped with the ``/clock`` current when it
+  arrived;
+* in lockstep (``lockstep.name`` set and listed in the dynamics' ``lockstep.participants``) it
+  acknowledges state x_i only after it holds every message of step i it expects
+  (:class:`remus_mission.recorder.StepGate`), so no publisher can get more than one step ahead
+  of the recorder and no bounded writer history can overwrite a sample it has not delivered;
+* on SIGINT/SIGTERM it keeps taking until the graph has been quiet for ``drain_quiet`` seconds,
+  then finalises the file; on SIGKILL the chunks flushed every ``flush_period`` survive
+  (``remus-sim bag recover``).
+
+The loop does not run an rclpy executor, so the node offers no parameter services (it is
+created with ``start_parameter_services=False``); it is configured at start-up only.
+"""
+from __future__ import annotations
+
+import importlib
+import signal
+import sys
+import time
+from dataclasses import dataclass
+from operator import itemgetter
+from pathlib import Path
+from typing import Any, Callable, Sequence
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from remus_msgs_py import contract as c
+from remus_msgs_py.convert import ack_msg
+from remus_msgs_py.params import ConfigError, build, to_mapping
+from remus_msgs_py.qos import profile, topic_profile
+from remus_msgs_py.rosparams import flatten, unflatten
+
+from .bag import BagError, BagWriter, OfferedQos, message_definition
+from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, StepGate, TopicFilter,
+                       ack_key, gate_expire, gate_plan, gate_receive, join_topics,
+                       offered_from_spec,
+                       read_array_t, read_frame_id, read_stamp, stamp_rule)
+
+__all__ = ['Recorder', 'StopFlag', 'main', 'offered_qos']
+
+NODE_NAME = 'remus_recorder'
+SUMMARY_RECORD = 'remus_recorder'
+"""MCAP metadata record written at close: per-writer counts and sequence gaps."""
+_GRAPH_POLL_S = 0.5
+_JOIN_SETTLE_S = 0.2
+
+
+@dataclass
+class _Feed:
+    """One subscription: the topic, its type and how to read its stamp."""
+
+    topic: str
+    type_name: str
+    msg_type: Any
+    sub: Any
+    rule: StampRule
+    recorded: bool
+    registered: bool = False
+
+
+class StopFlag:
+    """Set by SIGINT/SIGTERM; a second signal also sets :attr:`urgent` (skip the drain)."""
+
+    def __init__(self) -> None:
+        self.requested = False
+        self.urgent = False
+
+    def install(self) -> None:
+        for sig in (signal.SIGINT, signal.SIGTERM):
+            signal.signal(sig, self._handle)
+
+    def _handle(self, signum: int, frame: object) -> None:
+        self.urgent = self.requested
+        self.requested = True
+
+    def __call__(self) -> bool:
+        return self.requested
+
+
+def _policy_name(value: Any) -> str:
+    return str(getattr(value, 'name', value)).lower()
+
+
+def offered_qos(qos: QoSProfile) -> OfferedQos:
+    """A publisher's QoS from the ROS graph as the bag layer's :class:`OfferedQos`."""
+    limit = 9_223_372_036_854_775_807
+    return OfferedQos(
+        history=_policy_name(qos.history),  # type: ignore[arg-type]
+        depth=int(qos.depth), reliability=_policy_name(qos.reliability),  # type: ignore[arg-type]
+        durability=_policy_name(qos.durability),  # type: ignore[arg-type]
+        liveliness=_policy_name(qos.liveliness),  # type: ignore[arg-type]
+        deadline_ns=min(qos.deadline.nanoseconds, limit),
+        lifespan_ns=min(qos.lifespan.nanoseconds, limit),
+        liveliness_lease_duration_ns=min(qos.liveliness_lease_duration.nanoseconds, limit),
+        avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions))
+
+
+def _message_class(type_name: str) -> Any:
+    """The Python class of ``pkg/msg/Type``; ImportError/AttributeError if not installed."""
+    package, _, name = type_name.split('/')
+    return getattr(importlib.import_module(f'{package}.msg'), name)
+
+
+class Recorder(Node):
+    """Subscribes raw to the selected topics and writes what arrives to one MCAP bag."""
+
+    def __init__(self) -> None:
+        super().__init__(NODE_NAME, start_parameter_services=False)
+        from rcl_interfaces.msg import ParameterDescriptor
+        desc = ParameterDescriptor(dynamic_typing=True)
+        defaults = flatten(to_mapping(RecorderParams()))
+        values = {}
+        for name, default in defaults.items():
+            value = self.declare_parameter(name, default, desc).value
+            values[name] = list(value) if isinstance(value, (list, tuple)) else (
+                [] if value is None and isinstance(default, list) else value)
+        self.params = build(RecorderParams, unflatten(values), 'remus-recorder parameters')
+        self._sim_time = bool(self.get_parameter('use_sim_time').value)
+        p = self.params
+        scenario = ''
+        if p.scenario_file:
+            try:
+                scenario = Path(p.scenario_file).read_text(encoding='utf-8')
+            except OSError as exc:
+                raise ConfigError(p.scenario_file, '', f'cannot read scenario file '
+                                  f'({exc.strerror})') from None
+        self._filter = TopicFilter.of(p)
+        self._writer = BagWriter(
+            p.output, scenario_yaml=scenario, overwrite=p.overwrite, chunk_size=p.chunk_size,
+            compression=p.compression,
+            extra_metadata={'recorder': NODE_NAME, 'lockstep_participant': p.lockstep.name,
+                            'clock': 'sim' if self._sim_time else 'system'})
+        self._feeds: list[_Feed] = []
+        self._known: set[str] = set()
+        self._waitset: Any = None
+        self._ledger = SequenceLedger()
+        self._now_ns = 0
+        self._last_flush = time.monotonic()
+        self._written_since_flush = 0
+        self._last_poll = 0.0
+        self._dropped: set[str] = set()
+        self._closed = False
+        for topic in c.TOPICS:
+            if self._filter(topic.name):
+                self._subscribe(topic.name, topic.type, self._contract_qos(topic), True)
+        if self._sim_time and not self._filter(c.CLOCK.name):
+            self._subscribe(c.CLOCK.name, c.CLOCK.type, self._contract_qos(c.CLOCK), False)
+        self._plan: GatePlan | None = gate_plan(p.lockstep, [f.topic for f in self._feeds
+                                                              if f.recorded])
+        self._gate = StepGate()
+        self._open_since: float | None = None
+        self._ack_pub: Any = None
+        self._join = join_topics(p.lockstep, [f.topic for f in self._feeds if f.recorded])
+        self._join_pending = bool(p.lockstep.name)
+        self._matched_at: float | None = None
+        self._started = time.monotonic()
+        if p.lockstep.name and p.lockstep.acknowledge and self._plan is None:
+            self.get_logger().warning(
+                f'lockstep.name {p.lockstep.name!r} set but {p.lockstep.trigger} is not '
+                'recorded: not acknowledging any step')
+        self._wants_discovery = bool(p.regex) or any(
+            name not in {t.name for t in c.TOPICS} for name in p.topics)
+        self.get_logger().info(
+            f'recording {len(self._feeds)} topics to {p.output}'
+            + (f' (lockstep participant {p.lockstep.name!r})' if self._plan else '')
+            + (f' (present as {p.lockstep.name!r}, not acknowledging)'
+               if p.lockstep.name and not self._plan else ''))
+
+    # -- subscriptions ---------------------------------------------------------------------
+
+    @staticmethod
+    def _contract_qos(topic: c.Topic) -> QoSProfile:
+        spec = topic.qos
+        return profile(c.QosSpec(spec.reliability, spec.durability, 'keep_all', spec.depth))
+
+    def _subscribe(self, name: str, type_name: str, qos: QoSProfile, recorded: bool) -> None:
+        try:
+            msg_type = _message_class(type_name)
+            definition = message_definition(type_name)
+        except (ImportError, AttributeError, ValueError, BagError) as exc:
+            self.get_logger().warning(f'{name}: cannot record type {type_name} ({exc}); skipped')
+            self._known.add(name)
+            return
+        sub = self.create_subscription(msg_type, name, lambda *_: None, qos, raw=True)
+        self._feeds.append(_Feed(name, type_name, msg_type, sub,
+                                 stamp_rule(name, type_name, definition), recorded))
+        self._known.add(name)
+        self._waitset = None
+
+    def _discover(self) -> None:
+        """Subscribe to matching topics that have appeared, with a QoS their publishers offer
+        (reliable/transient-local only if all of them are), as ``ros2 bag record`` adapts."""
+        for name, types in self.get_topic_names_and_types():
+            if name in self._known or not self._filter(name):
+                continue
+            infos = self.get_publishers_info_by_topic(name)
+            if not infos:
+                continue
+            if len(types) != 1:
+                self.get_logger().warning(f'{name}: several types {types}; skipped')
+                self._known.add(name)
+                continue
+            reliable = all(i.qos_profile.reliability == ReliabilityPolicy.RELIABLE for i in infos)
+            latched = all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL
+                          for i in infos)
+            qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
+                             reliability=ReliabilityPolicy.RELIABLE if reliable
+                             else ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched
+                             else DurabilityPolicy.VOLATILE)
+            self._subscribe(name, types[0], qos, True)
+
+    def _register(self, feed: _Feed) -> None:
+        """Add the bag channel, with the QoS the topic's publishers offer now (rosbag2's
+        ``offered_qos_profiles``; the contract's QoS if none is known)."""
+        try:
+            offered = [offered_qos(i.qos_profile)
+                       for i in self.get_publishers_info_by_topic(feed.topic)]
+        except BagError:
+            offered = []
+        if not offered:
+            try:
+                offered = [offered_from_spec(c.topic_by_name(feed.topic).qos)]
+            except KeyError:
+                pass
+        self._writer.add_topic(feed.topic, feed.type_name, offered)
+        feed.registered = True
+
+    # -- the loop --------------------------------------------------------------------------
+
+    def spin_once(self, timeout_ns: int) -> int:
+        """Wait up to ``timeout_ns`` for messages, take every queued one, process them in DDS
+        receive order; return how many were taken."""
+        from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+        if self._waitset is None:
+            self._waitset = _rclpy.WaitSet(len(self._feeds), 0, 0, 0, 0, 0,
+                                           self.context.handle)
+        ws = self._waitset
+        ws.clear_entities()
+        for feed in self._feeds:
+            ws.add_subscription(feed.sub.handle)
+        ws.wait(timeout_ns)
+        batch: list[tuple[int, int, _Feed, bytes, dict[str, Any]]] = []
+        order = 0
+        for feed in self._feeds:
+            handle = feed.sub.handle
+            with handle:
+                while (taken := handle.take_message(feed.msg_type, True)) is not None:
+                    data, info = taken
+                    batch.append((info['received_timestamp'], order, feed, data, info))
+                    order += 1
+        batch.sort(key=itemgetter(0, 1))
+        for _, _, feed, data, info in batch:
+            self._process(feed, data, info['publication_sequence_number'])
+        return len(batch)
+
+    def _process(self, feed: _Feed, data: bytes, seq: int | None) -> None:
+        if feed.topic == c.CLOCK.name:
+            now = read_stamp('time', data)
+            if now is not None:
+                self._now_ns = now
+        log_ns = self._now_ns if self._sim_time else time.time_ns()
+        stamp = read_stamp(feed.rule, data)
+        participant = read_frame_id(data) if feed.topic == c.ACK.name else None
+        if feed.recorded:
+            if not feed.registered:
+                self._register(feed)
+            self._writer.write(feed.topic, data, log_ns, stamp if stamp else log_ns)
+            self._written_since_flush += 1
+            self._ledger.note(feed.topic if participant is None
+                              else f'{feed.topic}#{participant}', seq)
+        if self._plan is not None:
+            if participant is not None:
+                key = ack_key(participant)
+            else:
+                key = feed.topic
+            t = read_array_t(data) if key == self._plan.trigger and feed.rule == 'array_t' \
+                else None
+            if key == self._plan.trigger and t is None and stamp is not None:
+                t = stamp / 1e9
+            self._gate, acks = gate_receive(self._plan, self._gate, key, stamp, t)
+            self._acknowledge(acks)
+
+    def _join_when_matched(self, now: float) -> None:
+        """Create the ack publisher once every awaited topic has a matched publisher and
+        ``_JOIN_SETTLE_S`` has passed (discovery completes both ways), or after the timeout."""
+        missing = [f.topic for f in self._feeds
+                   if f.topic in self._join and f.sub.get_publisher_count() < 1]
+        if missing:
+            self._matched_at = None
+            if now - self._started < self.params.lockstep.timeout:
+                return
+            self.get_logger().warning(
+                f'joining the lockstep without publishers on {", ".join(sorted(missing))} after '
+                f'{self.params.lockstep.timeout} s')
+        elif self._matched_at is None:
+            self._matched_at = now
+            return
+        elif now - self._matched_at < _JOIN_SETTLE_S:
+            return
+        from std_msgs.msg import Header
+        self._ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
+        self._join_pending = False
+        self.get_logger().info(f'joined the lockstep as {self.params.lockstep.name!r}'
+                               + ('' if self._plan else ' (present only, no acks)'))
+
+    def _acknowledge(self, stamps: Sequence[int]) -> None:
+        if self._ack_pub is not None:  # not joined: the dynamics cannot have started without us
+            for ns in stamps:
+                self._ack_pub.publish(ack_msg(ns, self.params.lockstep.name))
+        if self._gate.open:
+            if self._open_since is None or stamps:
+                self._open_since = time.monotonic()
+        else:
+            self._open_since = None
+
+    def _housekeeping(self) -> None:
+        now = time.monotonic()
+        if self._join_pending:
+            self._join_when_matched(now)
+        if self._written_since_flush and now - self._last_flush >= self.params.flush_period:
+            self._writer.flush()
+            self._written_since_flush = 0
+            self._last_flush = now
+        elif not self._written_since_flush:
+            self._last_flush = now
+        if (self._plan is not None and self._open_since is not None
+                and now - self._open_since >= self.params.lockstep.timeout):
+            self._plan, self._gate, acks, dropped = gate_expire(self._plan, self._gate)
+            self.get_logger().warning(
+                f'step {self._gate.acked * 1e-9:.4f} s: no {", ".join(sorted(dropped))} within '
+                f'{self.params.lockstep.timeout} s; no longer waiting for them')
+            self._dropped |= dropped
+            self._acknowledge(acks)
+        if self._wants_discovery and now - self._last_poll >= _GRAPH_POLL_S:
+            self._last_poll = now
+            self._discover()
+
+    def record(self, stop: Callable[[], bool], urgent: Callable[[], bool] = lambda: False
+               ) -> None:
+        """Record until ``stop()``; then drain until ``drain_quiet`` s pass with nothing new
+        (at most ``drain_timeout`` s, or until ``urgent()``)."""
+        while not stop():
+            self.spin_once(100_000_000)
+            self._housekeeping()
+        p = self.params
+        start = quiet_since = time.monotonic()
+        while not urgent():
+            taken = self.spin_once(int(min(p.drain_quiet, 0.05) * 1e9))
+            now = time.monotonic()
+            if taken:
+                quiet_since = now
+            elif now - quiet_since >= p.drain_quiet or now - start >= p.drain_timeout:
+                break
+            self._housekeeping()
+
+    def close(self) -> None:
+        """Register topics that never had a message, write the summary record, finalise the bag.
+        Safe to call twice."""
+        if self._closed:
+            return
+        self._closed = True
+        writer = self._writer
+        with writer:
+            for feed in self._feeds:
+                if feed.recorded and not feed.registered:
+                    self._register(feed)
+            streams = self._ledger.streams
+            summary = {name: s.as_text() for name, s in sorted(streams.items())}
+            summary['messages'] = str(writer.message_count)
+            summary['missing'] = str(self._ledger.missing)
+            summary['not_awaited'] = ','.join(sorted(self._dropped))
+            writer.add_metadata(SUMMARY_RECORD, summary)
+        self.get_logger().info(
+            f'wrote {writer.message_count} messages on {len(streams)} streams to '
+            f'{writer.path} ({self._ledger.missing} known lost)')
+
+
+def main(args: Sequence[str] | None = None) -> int:
+    """Entry point of ``remus-recorder``: record until SIGINT/SIGTERM, then finalise.
+
+    rclpy's own signal handlers are not installed: they shut the context down at once, which
+    would lose what is still queued; the recorder drains first, then shuts down. Exit codes:
+    0 done, 1 the bag could not be written, 2 bad parameters or the output exists.
+    """
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    stop = StopFlag()
+    stop.install()
+    rclpy.init(args=list(sys.argv if args is None else args),
+               signal_handler_options=SignalHandlerOptions.NO)
+    node = None
+    code = 0
+    try:
+        node = Recorder()
+        node.record(stop, lambda: stop.urgent)
+    except (ConfigError, ValueError) as exc:
+        print(f'remus-recorder: error: {exc}', file=sys.stderr)
+        code = 2
+    except BagError as exc:
+        print(f'remus-recorder: error: {exc}', file=sys.stderr)
+        code = 2 if node is None else 1
+    finally:
+        if node is not None:
+            try:
+                node.close()
+            except BagError as exc:
+                print(f'remus-recorder: error: {exc}', file=sys.stderr)
+                code = 1
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return code
+
+
+if __name__ == '__main__':
+    sys.exit(main())
