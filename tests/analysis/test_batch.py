@@ -110,3 +110,11 @@ def test_run_batch_without_a_field_runs_the_scenario_as_is():
 
 def test_fields_default_spec_describes_itself_back():
     assert parse_field(FieldSpec().describe()) == FieldSpec()
+
+
+def test_rows_do_not_depend_on_the_chunk_size(tmp_path):
+    a, b = tmp_path / 'a.csv', tmp_path / 'b.csv'
+    base = [x for x in ARGS if x not in ('--chunk', '4')]
+    assert cli(base + ['--chunk', '3', '--workers', '1', '--out', str(a)]) == 0
+    assert cli(base + ['--chunk', '5', '--workers', '1', '--out', str(b)]) == 0
+    assert a.read_text() == b.read_text()

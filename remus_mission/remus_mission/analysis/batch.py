@@ -150,12 +150,21 @@ def _jobs(plan: BatchPlan, chunk: int) -> list[tuple[BatchPlan, int, int, int]]:
             for c in range(len(plan.combos)) for a in range(0, plan.runs, chunk)]
 
 
-def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int = 250,
+def default_chunk(runs: int) -> int:
+    """Replicates per chunk from the plan alone (never from the worker count): a quarter of the
+    runs, between 100 and 1000 (larger chunks amortise numpy's per-call cost better)."""
+    return min(1000, max(100, math.ceil(runs / 4)))
+
+
+def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int | None = None,
               progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
     """All rows of ``plan`` in row order; ``progress(done, total)`` after each chunk.
 
     ``workers`` > 1 uses a process pool; results do not depend on it (module docstring).
+    ``chunk`` defaults to :func:`default_chunk`.
     """
+    if chunk is None:
+        chunk = default_chunk(plan.runs)
     if chunk < 1 or workers < 1:
         raise SweepError(f'--chunk and --workers must be >= 1, got {chunk} and {workers}')
     jobs = _jobs(plan, chunk)
@@ -280,4 +289,4 @@ class ProgressBar:
         self.stream.flush()
 
 
-__all__ += ['ProgressBar', 'format_summary_table', 'wilson']
+__all__ += ['ProgressBar', 'default_chunk', 'format_summary_table', 'wilson']

@@ -40,8 +40,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              '(repeatable: Cartesian product)')
     parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
                         help='worker processes (default: all cores); results do not depend on it')
-    parser.add_argument('--chunk', type=int, default=1000,
-                        help='runs simulated together by one worker call (default 1000)')
+    parser.add_argument('--chunk', type=int, default=None,
+                        help='runs simulated together by one worker call (default: a quarter of '
+                             '--runs, between 100 and 1000); results do not depend on it')
     parser.add_argument('--out', type=Path, metavar='FILE.csv', help='one row per run (CSV)')
     parser.add_argument('--summary', type=Path, metavar='FILE.json',
                         help='also write the summary as JSON')
