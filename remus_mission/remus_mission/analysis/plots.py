@@ -136,7 +136,7 @@ def run_figure(run: Run, *, kind: str = 'both', fans: int = 4, zoom: bool = Fals
     return _figure([run], kind=kind, fans=fans, zoom=zoom, title=title)
 
 
-def compare_figure(runs: Sequence[Run], *, kind: str = 'both', fans: int = 1, zoom: bool = True,
+def compare_figure(runs: Sequence[Run], *, kind: str = 'both', fans: int = 0, zoom: bool = True,
                    title: str | None = None) -> Any:
     """Runs overlaid (Figure 21); the first run's scenario draws the legs and obstacles."""
     return _figure(runs, kind=kind, fans=fans, zoom=zoom, title=title)
