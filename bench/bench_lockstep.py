@@ -41,9 +41,10 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
     from rclpy.node import Node
 
     from remus_msgs_py import contract as c
-    from remus_msgs_py.convert import (ack_msg, clock_msg, debug_msg, laserscan_from_contacts,
-                                       ns_of, odometry_msg, pointcloud_from_contacts, pose_msg,
-                                       rudder_msg, state_ned_msg)
+    from remus_msgs_py.convert import (ack_cdr, ack_from_cdr, clock_cdr, contacts_from_cdr, debug_cdr,
+                                       debug_from_cdr, laserscan_cdr, odometry_cdr, pointcloud_cdr,
+                                       pose_cdr, rudder_cdr, rudder_from_cdr, state_from_ned_cdr,
+                                       state_ned_cdr)
     from remus_msgs_py.nodes import NodeExit, spin_node
     from remus_msgs_py.qos import topic_profile
     from geometry_msgs.msg import PoseStamped
@@ -65,34 +66,35 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 self.ned = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
                 self.odom = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
                 self.pose = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
-                self.create_subscription(JointState, c.RUDDER.name, self.on_answer, topic_profile(c.RUDDER))
-                self.create_subscription(Header, c.ACK.name, self.on_answer, topic_profile(c.ACK))
+                self.create_subscription(JointState, c.RUDDER.name, self.on_rudder, topic_profile(c.RUDDER),
+                                         raw=True)
+                self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK), raw=True)
                 self.pending = 0
                 self.started = False
                 self.t0 = 0.0
-                self._ned = Float64MultiArray()
-                self._odom = None
-                self._pose = None
                 self.last_send = 0.0
             elif role == 'sonar':
                 self.points = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
                 self.scan = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
-                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
-                self.pc = pointcloud_from_contacts(0, rng, brg)
-                self.ls = laserscan_from_contacts(0, rng, brg, max_range=110.0, half_fov=math.radians(60))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
+                                         raw=True)
             elif role == 'autopilot':
                 self.rudder = self.create_publisher(JointState, c.RUDDER.name, topic_profile(c.RUDDER))
                 self.debug = self.create_publisher(Float64MultiArray, c.DEBUG.name, topic_profile(c.DEBUG))
-                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
-                self.create_subscription(PointCloud2, c.POINTS.name, self.on_points, topic_profile(c.POINTS))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
+                                         raw=True)
+                self.create_subscription(PointCloud2, c.POINTS.name, self.on_points, topic_profile(c.POINTS),
+                                         raw=True)
                 self.state_t = None
                 self.points_ns = -1
-                self._rudder = None
             elif role == 'mission':
                 self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
-                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
-                self.create_subscription(JointState, c.RUDDER.name, lambda m: None, topic_profile(c.RUDDER))
-                self.create_subscription(Float64MultiArray, c.DEBUG.name, lambda m: None, topic_profile(c.DEBUG))
+                self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
+                                         raw=True)
+                self.create_subscription(JointState, c.RUDDER.name, rudder_from_cdr, topic_profile(c.RUDDER),
+                                         raw=True)
+                self.create_subscription(Float64MultiArray, c.DEBUG.name, debug_from_cdr, topic_profile(c.DEBUG),
+                                         raw=True)
             else:  # recorder stand-in: every contract topic as raw CDR, ack on the NED state
                 import importlib
                 self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
@@ -108,20 +110,23 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
         def send(self) -> None:
             t = self.k * 0.0625
             ns = c.stamp_ns(t)
-            self.clock.publish(clock_msg(ns))
-            self.ned.publish(state_ned_msg(t, x, out=self._ned))
+            self.clock.publish(clock_cdr(ns))
+            self.ned.publish(state_ned_cdr(t, x))
             if not skip or self.odom.get_subscription_count():  # as the suite's skip_unsubscribed
-                self._odom = odometry_msg(ns, x, 1.5, out=self._odom)
-                self.odom.publish(self._odom)
+                self.odom.publish(odometry_cdr(ns, x, 1.5))
             if not skip or self.pose.get_subscription_count():
-                self._pose = pose_msg(ns, x, out=self._pose)
-                self.pose.publish(self._pose)
+                self.pose.publish(pose_cdr(ns, x))
             self.pending = 3 if not skip else 2
             self.last_send = time.monotonic()
 
-        def on_answer(self, msg) -> None:
-            stamp = msg.header.stamp if hasattr(msg, 'header') else msg.stamp
-            if ns_of(stamp) != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
+        def on_rudder(self, data: bytes) -> None:
+            self.on_answer(rudder_from_cdr(data)[0])
+
+        def on_ack(self, data: bytes) -> None:
+            self.on_answer(ack_from_cdr(data)[0])
+
+        def on_answer(self, ns: int) -> None:
+            if ns != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
                 return
             self.pending -= 1
             if self.pending == 0:
@@ -133,44 +138,38 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 self.send()
 
         # sonar / autopilot / mission
-        def on_state(self, msg) -> None:
-            t = msg.data[0]
+        def on_state(self, data: bytes) -> None:
+            t = state_from_ned_cdr(data)[0]
             ns = c.stamp_ns(t)
-            if role == 'sonar':
-                self.pc.header.stamp = self.ls.header.stamp = self._stamp(ns)
-                self.points.publish(self.pc)
+            if role == 'sonar':  # the suite's encoders, fixed contacts
+                self.points.publish(pointcloud_cdr(ns, rng, brg))
                 if not skip or self.scan.get_subscription_count():
-                    self.scan.publish(self.ls)
+                    self.scan.publish(laserscan_cdr(ns, rng, brg, max_range=110.0, half_fov=math.radians(60)))
             elif role == 'autopilot':
                 self.state_t = t
                 self.try_answer()
             else:
                 if self.get_publisher_count_ok():
-                    self.ackp.publish(ack_msg(ns, 'mission'))
+                    self.ackp.publish(ack_cdr(ns, 'mission'))
 
         def on_raw_state(self, data: bytes) -> None:
             import struct
             t = struct.unpack_from('<d', data, len(data) - 48)[0]  # data[0] of [t, n, e, psi, v, r]
-            self.ackp.publish(ack_msg(c.stamp_ns(t), 'recorder'))
+            self.ackp.publish(ack_cdr(c.stamp_ns(t), 'recorder'))
 
         def get_publisher_count_ok(self) -> bool:
             return True
 
-        def _stamp(self, ns: int):
-            from remus_msgs_py.convert import time_msg
-            return time_msg(ns)
-
-        def on_points(self, msg) -> None:
-            self.points_ns = ns_of(msg.header.stamp)
+        def on_points(self, data: bytes) -> None:
+            self.points_ns = contacts_from_cdr(data)[0]
             self.try_answer()
 
         def try_answer(self) -> None:
             if self.state_t is None or c.stamp_ns(self.state_t) != self.points_ns:
                 return
             t = self.state_t
-            self.debug.publish(debug_msg((t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 30.0)))
-            self._rudder = rudder_msg(c.stamp_ns(t), 0.0, out=self._rudder)
-            self.rudder.publish(self._rudder)
+            self.debug.publish(debug_cdr((t, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 30.0)))
+            self.rudder.publish(rudder_cdr(c.stamp_ns(t), 0.0))
             self.state_t = None
 
         def poll_timeout(self) -> float:

@@ -25,8 +25,8 @@ from rclpy.node import Node
 from remus_dynamics.model import VehicleState
 from remus_dynamics.params import VehicleParams, default_vehicle_data
 from remus_msgs_py import contract as c
-from remus_msgs_py.convert import (ConvertError, contacts_from_laserscan, contacts_from_pointcloud,
-                                   debug_msg, ns_of, rudder_msg, state_from_ned, state_from_odometry,
+from remus_msgs_py.convert import (ConvertError, contacts_from_cdr, contacts_from_laserscan, debug_cdr,
+                                   ns_of, rudder_cdr, state_from_ned_cdr, state_from_odometry,
                                    waypoints_from_path)
 from remus_msgs_py.lockstep import ping_due
 from remus_msgs_py.nodes import NodeExit, spin_node
@@ -72,12 +72,14 @@ class AutopilotNode(Node):
         self.debug_pub = self.create_publisher(Float64MultiArray, c.DEBUG.name, topic_profile(c.DEBUG))
         self.path_sub = self.create_subscription(Path, c.PATH.name, self.on_path, topic_profile(c.PATH))
         if self.state_input == 'ned':
-            self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED))
+            # the hot path takes and publishes CDR bytes (remus_msgs_py.cdr)
+            self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED),
+                                     raw=True)
         else:
             self.create_subscription(Odometry, c.STATE.name, self.on_odometry, topic_profile(c.STATE))
         if opts['contacts_input'] == 'points':
             self.contacts_sub = self.create_subscription(PointCloud2, c.POINTS.name, self.on_points,
-                                                         topic_profile(c.POINTS))
+                                                         topic_profile(c.POINTS), raw=True)
         else:
             self.contacts_sub = self.create_subscription(LaserScan, c.SCAN.name, self.on_scan,
                                                          topic_profile(c.SCAN))
@@ -91,10 +93,9 @@ class AutopilotNode(Node):
         self.pending: tuple[float, int, VehicleState] | None = None
         self.pending_since = time.monotonic()
         self.answered_ns = -1
-        self.answer_msgs: tuple[Float64MultiArray, JointState] | None = None
+        self.answer_msgs: tuple[bytes, bytes] | None = None
         self.psi_prev: float | None = None
         self.bad_messages = 0
-        self._rudder = JointState()
         self.get_logger().info(f"{opts['mode']}, contacts from {self.contacts_sub.topic_name}, "
                                f'state from {self.state_input}, ping period {self.ping_period} s')
 
@@ -115,9 +116,9 @@ class AutopilotNode(Node):
         self.get_logger().info(f'mission: {len(waypoints)} waypoints from {self.path_sub.topic_name}')
         self.try_answer()
 
-    def on_ned(self, msg: Float64MultiArray) -> None:
+    def on_ned(self, data: bytes) -> None:
         try:
-            t, x = state_from_ned(msg)
+            t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return
@@ -139,9 +140,9 @@ class AutopilotNode(Node):
         self.pending = (t, ns, x)
         self.try_answer()
 
-    def on_points(self, msg: PointCloud2) -> None:
+    def on_points(self, data: bytes) -> None:
         try:
-            self.on_contacts(ns_of(msg.header.stamp), *contacts_from_pointcloud(msg))
+            self.on_contacts(*contacts_from_cdr(data))
         except ConvertError as exc:
             self._bad(exc)
 
@@ -176,10 +177,10 @@ class AutopilotNode(Node):
         rng, brg = self.held
         cmd, self.state = step(self.ap, x, self.state, rng, brg)
         nearest = float(rng.min()) if rng.size else float('inf')
-        debug = debug_msg((t, cmd.rudder, cmd.psi_oa, cmd.psi_track, cmd.cte, cmd.heading_error,
+        debug = debug_cdr((t, cmd.rudder, cmd.psi_oa, cmd.psi_track, cmd.cte, cmd.heading_error,
                            cmd.sigma, cmd.waypoint, cmd.in_window, float(cmd.reached),
                            float(self.state.complete), nearest))
-        rudder = rudder_msg(ns, cmd.rudder)
+        rudder = rudder_cdr(ns, cmd.rudder)
         self.debug_pub.publish(debug)
         self.rudder_pub.publish(rudder)
         self.answered_ns = ns

@@ -23,8 +23,8 @@ from typing import Any, Literal
 from rclpy.node import Node
 
 from remus_msgs_py import contract as c
-from remus_msgs_py.convert import (ConvertError, clock_msg, ns_of, odometry_msg, pose_msg,
-                                   rudder_from_msg, state_ned_msg, status_from_msg)
+from remus_msgs_py.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
+                                   rudder_from_cdr, state_ned_cdr, status_from_msg)
 from remus_msgs_py.lockstep import RUDDER_ANSWER, Await
 from remus_msgs_py.nodes import NodeExit, spin_node
 from remus_msgs_py.params import build, to_mapping
@@ -120,13 +120,12 @@ class DynamicsNode(Node):
         self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
         self.odom_pub = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
         self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
+        # the hot path publishes and takes CDR bytes (remus_msgs_py.cdr): no Python message objects
         self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
-                                                   topic_profile(c.RUDDER))
-        self.ack_sub = self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK))
+                                                   topic_profile(c.RUDDER), raw=True)
+        self.ack_sub = self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK),
+                                                raw=True)
         self.create_subscription(DiagnosticStatus, c.STATUS.name, self.on_status, topic_profile(c.STATUS))
-        self._ned = Float64MultiArray()
-        self._odom: Odometry | None = None
-        self._pose: PoseStamped | None = None
 
         now = time.monotonic()
         self.created_at = now
@@ -161,15 +160,13 @@ class DynamicsNode(Node):
         t = self.t()
         ns = c.stamp_ns(t)
         if self.p.publish_clock:
-            self.clock_pub.publish(clock_msg(ns))
-        self.ned_pub.publish(state_ned_msg(t, self.x, out=self._ned))
+            self.clock_pub.publish(clock_cdr(ns))
+        self.ned_pub.publish(state_ned_cdr(t, self.x))
         skip = self.p.skip_unsubscribed
         if not skip or self.odom_pub.get_subscription_count():
-            self._odom = odometry_msg(ns, self.x, self.model.speed, self.current, out=self._odom)
-            self.odom_pub.publish(self._odom)
+            self.odom_pub.publish(odometry_cdr(ns, self.x, self.model.speed, self.current))
         if not skip or self.pose_pub.get_subscription_count():
-            self._pose = pose_msg(ns, self.x, out=self._pose)
-            self.pose_pub.publish(self._pose)
+            self.pose_pub.publish(pose_cdr(ns, self.x))
         self.last_send = time.monotonic()
 
     def send_step(self) -> None:
@@ -180,9 +177,9 @@ class DynamicsNode(Node):
 
     # -- callbacks -----------------------------------------------------------------------
 
-    def on_rudder(self, msg: JointState) -> None:
+    def on_rudder(self, data: bytes) -> None:
         try:
-            ns, delta = rudder_from_msg(msg)
+            ns, delta = rudder_from_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return
@@ -195,10 +192,16 @@ class DynamicsNode(Node):
             self.awaiting = self.awaiting.with_rudder(ns, delta)
             self.advance_if_answered()
 
-    def on_ack(self, msg: Header) -> None:
-        if self.awaiting is not None:
-            self.awaiting = self.awaiting.with_ack(ns_of(msg.stamp), msg.frame_id)
-            self.advance_if_answered()
+    def on_ack(self, data: bytes) -> None:
+        if self.awaiting is None:
+            return
+        try:
+            ns, name = ack_from_cdr(data)
+        except ConvertError as exc:
+            self._bad(exc)
+            return
+        self.awaiting = self.awaiting.with_ack(ns, name)
+        self.advance_if_answered()
 
     def on_status(self, msg: DiagnosticStatus) -> None:
         state = status_from_msg(msg).get('state', '')
@@ -284,7 +287,7 @@ class DynamicsNode(Node):
             missing.append(f'a subscriber on {self.ned_pub.topic_name} (remus-sonar / remus-autopilot)')
         if self.count_publishers(self.rudder_sub.topic_name) < 1:
             missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
-        if self.p.mode == 'lockstep' and self.participants:
+        if self.participants:  # realtime too: start only once every participant is present
             have = self.count_publishers(self.ack_sub.topic_name)
             if have < len(self.participants):
                 missing.append(f'{len(self.participants)} ack publishers on {self.ack_sub.topic_name} '

@@ -28,8 +28,8 @@ from rclpy.node import Node
 
 from remus_autopilot.guidance import line_of_sight, make_track, waypoint_reached
 from remus_msgs_py import contract as c
-from remus_msgs_py.convert import (ConvertError, ack_msg, debug_from_msg, obstacle_markers, path_msg,
-                                   rudder_from_msg, state_from_ned, status_msg)
+from remus_msgs_py.convert import (ConvertError, ack_cdr, debug_from_cdr, obstacle_markers, path_msg,
+                                   rudder_from_cdr, state_from_ned_cdr, status_msg)
 from remus_msgs_py.nodes import spin_node
 from remus_msgs_py.params import ConfigError
 from remus_msgs_py.qos import topic_profile
@@ -87,12 +87,15 @@ class MissionNode(Node):
         self.path_pub = self.create_publisher(PathMsg, c.PATH.name, topic_profile(c.PATH))
         self.obstacle_pub = self.create_publisher(MarkerArray, c.OBSTACLES.name, topic_profile(c.OBSTACLES))
         self.status_pub = self.create_publisher(DiagnosticStatus, c.STATUS.name, topic_profile(c.STATUS))
-        self.ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
-        self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED))
+        # Only a participant owns an ack publisher: the dynamics counts them before its first step.
+        self.ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK)) if self.ack else None
+        # per-step topics are taken as CDR bytes (remus_msgs_py.cdr)
+        self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
+                                 raw=True)
         self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
-                                                   topic_profile(c.RUDDER))
+                                                   topic_profile(c.RUDDER), raw=True)
         self.debug_sub = self.create_subscription(Float64MultiArray, c.DEBUG.name, self.on_debug,
-                                                  topic_profile(c.DEBUG))
+                                                  topic_profile(c.DEBUG), raw=True)
 
         self.path_pub.publish(path_msg(start, wps))
         self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
@@ -122,9 +125,9 @@ class MissionNode(Node):
 
     # -- the state stream --------------------------------------------------------------------
 
-    def on_state(self, msg: Float64MultiArray) -> None:
+    def on_state(self, data: bytes) -> None:
         try:
-            t, x = state_from_ned(msg)
+            t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return
@@ -171,19 +174,19 @@ class MissionNode(Node):
                 self.warned_unmatched = True
                 self.get_logger().info('waiting for the rudder and debug publishers before acking')
             return
-        self.ack_pub.publish(ack_msg(ns, self.ack_name))
+        self.ack_pub.publish(ack_cdr(ns, self.ack_name))
 
-    def on_rudder(self, msg: JointState) -> None:
+    def on_rudder(self, data: bytes) -> None:
         try:
-            ns, delta = rudder_from_msg(msg)
+            ns, delta = rudder_from_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return
         self.rudders[ns] = delta  # may arrive before its state: different writers, no ordering
 
-    def on_debug(self, msg: Float64MultiArray) -> None:
+    def on_debug(self, data: bytes) -> None:
         try:
-            d = debug_from_msg(msg)
+            d = debug_from_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return

@@ -25,6 +25,7 @@ from sensor_msgs.msg import JointState, LaserScan, PointCloud2, PointField
 from std_msgs.msg import Float64MultiArray, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from . import cdr
 from . import contract as c
 from .frames import enu_yaw_from_quaternion, enu_yaw_to_psi, psi_to_enu_yaw, quaternion_from_enu_yaw
 
@@ -34,6 +35,10 @@ __all__ = [
     'ns_of', 'obstacle_markers', 'odometry_msg', 'path_msg', 'pointcloud_from_contacts',
     'pose_msg', 'rudder_from_msg', 'rudder_msg', 'state_from_ned', 'state_from_odometry',
     'state_ned_msg', 'status_from_msg', 'status_msg', 'time_msg', 'waypoints_from_path',
+    # the same messages as CDR bytes (publish with Publisher.publish(bytes), read raw=True)
+    'ack_cdr', 'ack_from_cdr', 'clock_cdr', 'contacts_from_cdr', 'debug_cdr', 'debug_from_cdr',
+    'laserscan_cdr', 'odometry_cdr', 'pointcloud_cdr', 'pose_cdr', 'rudder_cdr', 'rudder_from_cdr',
+    'state_from_ned_cdr', 'state_ned_cdr',
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -47,6 +52,7 @@ _POINT_FIELDS = [PointField(name=n, offset=o, datatype=PointField.FLOAT64 if f =
                             else PointField.FLOAT32, count=1)
                  for (n, f), o in zip(c.POINT_FIELDS, (0, 8, 16, 20, 24))]
 _STD_NAMES = [f.name for f in _POINT_FIELDS]
+_CDR_FIELDS = [cdr.Field(f.name, f.offset, f.datatype, f.count) for f in _POINT_FIELDS]
 _NP_OF_FIELD = {PointField.INT8: 'i1', PointField.UINT8: 'u1', PointField.INT16: 'i2',
                 PointField.UINT16: 'u2', PointField.INT32: 'i4', PointField.UINT32: 'u4',
                 PointField.FLOAT32: 'f4', PointField.FLOAT64: 'f8'}
@@ -88,13 +94,44 @@ def state_ned_msg(t: float, x: Sequence[float], out: Float64MultiArray | None = 
     return out
 
 
+def state_ned_cdr(t: float, x: Sequence[float]) -> bytes:
+    """:func:`state_ned_msg` as CDR bytes (the doubles unchanged)."""
+    return cdr.float64_array((t, x[0], x[1], x[2], x[3], x[4]))
+
+
+def state_from_ned_cdr(data: bytes) -> tuple[float, NedState]:
+    """:func:`state_from_ned` of the CDR bytes of a Float64MultiArray; bit-exact."""
+    try:
+        return _state_from_values(cdr.read_float64_array(data))
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.STATE_NED.name}: {exc}') from None
+
+
 def state_from_ned(msg: Float64MultiArray) -> tuple[float, NedState]:
     """``(t, (north, east, psi, v, r))`` from :func:`state_ned_msg`; bit-exact."""
-    d = msg.data
+    return _state_from_values(msg.data)
+
+
+def _state_from_values(d: Sequence[float]) -> tuple[float, NedState]:
     if len(d) != len(c.STATE_NED_FIELDS):
         raise ConvertError(f'{c.STATE_NED.name}: expected {len(c.STATE_NED_FIELDS)} values '
                            f'{c.STATE_NED_FIELDS}, got {len(d)}')
     return d[0], (d[1], d[2], d[3], d[4], d[5])
+
+
+def _odometry_values(x: Sequence[float], speed: float, current: tuple[float, float]
+                     ) -> tuple[tuple[float, ...], tuple[float, ...]]:
+    """REP-105 ``(pose, twist)`` of NED state ``x``: pose (px, py, pz, qx, qy, qz, qw) in ``map``,
+    twist (vx, vy, vz, wx, wy, wz) in ``base_link`` over ground."""
+    north, east, psi, v, r = x[0], x[1], x[2], x[3], x[4]
+    q = quaternion_from_enu_yaw(psi_to_enu_yaw(psi))
+    cn, ce = current
+    if cn == 0.0 and ce == 0.0:
+        u_g, v_g = speed, v
+    else:
+        cos_p, sin_p = math.cos(psi), math.sin(psi)
+        u_g, v_g = speed + cn * cos_p + ce * sin_p, v - cn * sin_p + ce * cos_p
+    return (east, north, 0.0, 0.0, 0.0, q.z, q.w), (u_g, -v_g, 0.0, 0.0, 0.0, -r)
 
 
 def odometry_msg(ns: int, x: Sequence[float], speed: float, current: tuple[float, float] = (0.0, 0.0),
@@ -104,27 +141,26 @@ def odometry_msg(ns: int, x: Sequence[float], speed: float, current: tuple[float
     ``speed`` is the surge through the water U_o [m/s]; ``current`` (north, east) [m/s] is added
     so the twist is over ground, as REP-105 asks.
     """
-    north, east, psi, v, r = x[0], x[1], x[2], x[3], x[4]
     if out is None:
         out = Odometry()
         out.header.frame_id = c.FRAME_MAP
         out.child_frame_id = c.FRAME_BASE
     out.header.stamp = time_msg(ns)
+    pose, twist = _odometry_values(x, speed, current)
     pos = out.pose.pose.position
-    pos.x, pos.y = east, north
-    q = quaternion_from_enu_yaw(psi_to_enu_yaw(psi))
+    pos.x, pos.y = pose[0], pose[1]
     ori = out.pose.pose.orientation
-    ori.z, ori.w = q.z, q.w
-    cn, ce = current
-    if cn == 0.0 and ce == 0.0:
-        u_g, v_g = speed, v
-    else:
-        cos_p, sin_p = math.cos(psi), math.sin(psi)
-        u_g, v_g = speed + cn * cos_p + ce * sin_p, v - cn * sin_p + ce * cos_p
+    ori.z, ori.w = pose[5], pose[6]
     tw = out.twist.twist
-    tw.linear.x, tw.linear.y = u_g, -v_g
-    tw.angular.z = -r
+    tw.linear.x, tw.linear.y = twist[0], twist[1]
+    tw.angular.z = twist[5]
     return out
+
+
+def odometry_cdr(ns: int, x: Sequence[float], speed: float, current: tuple[float, float] = (0.0, 0.0)) -> bytes:
+    """:func:`odometry_msg` as CDR bytes."""
+    pose, twist = _odometry_values(x, speed, current)
+    return cdr.odometry(ns, c.FRAME_MAP, c.FRAME_BASE, pose, twist)
 
 
 def state_from_odometry(msg: Odometry, psi_near: float | None = None) -> tuple[int, NedState]:
@@ -142,31 +178,45 @@ def state_from_odometry(msg: Odometry, psi_near: float | None = None) -> tuple[i
     return ns_of(msg.header.stamp), (p.y, p.x, psi, -tw.linear.y, -tw.angular.z)
 
 
+def _pose_values(x: Sequence[float]) -> tuple[float, ...]:
+    q = quaternion_from_enu_yaw(psi_to_enu_yaw(x[2]))
+    return (x[1], x[0], 0.0, 0.0, 0.0, q.z, q.w)
+
+
 def pose_msg(ns: int, x: Sequence[float], out: PoseStamped | None = None) -> PoseStamped:
     """The vehicle pose in ``map`` for viewers."""
     if out is None:
         out = PoseStamped()
         out.header.frame_id = c.FRAME_MAP
     out.header.stamp = time_msg(ns)
-    out.pose.position.x, out.pose.position.y = x[1], x[0]
-    q = quaternion_from_enu_yaw(psi_to_enu_yaw(x[2]))
-    out.pose.orientation.z, out.pose.orientation.w = q.z, q.w
+    v = _pose_values(x)
+    out.pose.position.x, out.pose.position.y = v[0], v[1]
+    out.pose.orientation.z, out.pose.orientation.w = v[5], v[6]
     return out
+
+
+def pose_cdr(ns: int, x: Sequence[float]) -> bytes:
+    """:func:`pose_msg` as CDR bytes."""
+    return cdr.pose_stamped(ns, c.FRAME_MAP, _pose_values(x))
 
 
 # -- sonar contacts --------------------------------------------------------------------------
 
-def pointcloud_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray,
-                             frame: str = c.FRAME_SONAR) -> PointCloud2:
-    """PointCloud2 of one ping (fields :data:`contract.POINT_FIELDS`), in return order."""
-    k = int(rng.shape[0])
-    pts = np.empty(k, dtype=_POINT_DTYPE)
+def _points(rng: FloatArray, bearing: FloatArray) -> npt.NDArray[np.void]:
+    pts = np.empty(int(rng.shape[0]), dtype=_POINT_DTYPE)
     angle = -bearing  # thesis + starboard -> REP-103 + port, exact
     pts['range'] = rng
     pts['bearing'] = angle
     pts['x'] = rng * np.cos(angle)
     pts['y'] = rng * np.sin(angle)
     pts['z'] = 0.0
+    return pts
+
+
+def pointcloud_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray,
+                             frame: str = c.FRAME_SONAR) -> PointCloud2:
+    """PointCloud2 of one ping (fields :data:`contract.POINT_FIELDS`), in return order."""
+    k = int(rng.shape[0])
     out = PointCloud2()
     out.header.stamp = time_msg(ns)
     out.header.frame_id = frame
@@ -175,9 +225,25 @@ def pointcloud_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray,
     out.is_bigendian = False
     out.point_step = _POINT_DTYPE.itemsize
     out.row_step = out.point_step * k
-    out.data = pts.tobytes()
+    out.data = _points(rng, bearing).tobytes()
     out.is_dense = True
     return out
+
+
+def pointcloud_cdr(ns: int, rng: FloatArray, bearing: FloatArray, frame: str = c.FRAME_SONAR) -> bytes:
+    """:func:`pointcloud_from_contacts` as CDR bytes."""
+    return cdr.point_cloud(ns, frame, _CDR_FIELDS, _POINT_DTYPE.itemsize, int(rng.shape[0]),
+                           _points(rng, bearing).tobytes())
+
+
+def contacts_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray]:
+    """``(stamp ns, range, bearing)`` of the CDR bytes of any PointCloud2, as
+    :func:`contacts_from_pointcloud`."""
+    try:
+        view = cdr.read_point_cloud(data)
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.POINTS.name}: {exc}') from None
+    return (view.ns, *contacts_from_pointcloud(view))  # type: ignore[arg-type]
 
 
 def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
@@ -213,13 +279,9 @@ def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
     raise ConvertError(f"PointCloud2: expected fields 'range' and 'bearing' or 'x' and 'y', got {sorted(fields)}")
 
 
-def laserscan_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray, *, max_range: float,
-                            half_fov: float | None, increment: float = math.pi / 180.0,
-                            frame: str = c.FRAME_SONAR) -> LaserScan:
-    """LaserScan view of one ping: one beam per ``increment`` [rad], nearest return, +inf if none.
-
-    ``half_fov`` None means the full circle. Bearings are wrapped to (-pi, pi] for the view.
-    """
+def _scan_values(rng: FloatArray, bearing: FloatArray, half_fov: float | None, increment: float
+                 ) -> tuple[float, float, npt.NDArray[np.float32]]:
+    """``(angle_min, angle_max, ranges)`` of the LaserScan view of one ping."""
     if half_fov is None:
         angle_min, count = -math.pi, int(round(2.0 * math.pi / increment))
     else:
@@ -233,16 +295,35 @@ def laserscan_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray, *, ma
             k %= count
         ok = (k >= 0) & (k < count)
         np.minimum.at(ranges, k[ok], rng[ok].astype(np.float32))
+    return angle_min, angle_min + (count - 1) * increment, ranges
+
+
+def laserscan_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray, *, max_range: float,
+                            half_fov: float | None, increment: float = math.pi / 180.0,
+                            frame: str = c.FRAME_SONAR) -> LaserScan:
+    """LaserScan view of one ping: one beam per ``increment`` [rad], nearest return, +inf if none.
+
+    ``half_fov`` None means the full circle. Bearings are wrapped to (-pi, pi] for the view.
+    """
+    angle_min, angle_max, ranges = _scan_values(rng, bearing, half_fov, increment)
     out = LaserScan()
     out.header.stamp = time_msg(ns)
     out.header.frame_id = frame
     out.angle_min = angle_min
-    out.angle_max = angle_min + (count - 1) * increment
+    out.angle_max = angle_max
     out.angle_increment = increment
     out.range_min = 0.0
     out.range_max = max_range
     out.ranges = ranges.tolist()
     return out
+
+
+def laserscan_cdr(ns: int, rng: FloatArray, bearing: FloatArray, *, max_range: float,
+                  half_fov: float | None, increment: float = math.pi / 180.0,
+                  frame: str = c.FRAME_SONAR) -> bytes:
+    """:func:`laserscan_from_contacts` as CDR bytes (the float32 fields rounded as rclpy does)."""
+    angle_min, angle_max, ranges = _scan_values(rng, bearing, half_fov, increment)
+    return cdr.laser_scan(ns, frame, (angle_min, angle_max, increment), (0.0, 0.0), (0.0, max_range), ranges)
 
 
 def contacts_from_laserscan(msg: LaserScan) -> tuple[FloatArray, FloatArray]:
@@ -276,6 +357,24 @@ def rudder_from_msg(msg: JointState) -> tuple[int, float]:
                            f'position, got names {list(msg.name)}') from None
 
 
+def rudder_cdr(ns: int, delta: float) -> bytes:
+    """:func:`rudder_msg` as CDR bytes."""
+    return cdr.joint_state(ns, c.FRAME_BASE, (c.RUDDER_JOINT,), (delta,))
+
+
+def rudder_from_cdr(data: bytes) -> tuple[int, float]:
+    """:func:`rudder_from_msg` of the CDR bytes of any JointState."""
+    try:
+        msg = cdr.read_joint_state(data)
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.RUDDER.name}: {exc}') from None
+    try:
+        return msg.ns, float(msg.position[msg.name.index(c.RUDDER_JOINT)])
+    except (ValueError, IndexError):
+        raise ConvertError(f"{c.RUDDER.name}: expected a joint named {c.RUDDER_JOINT!r} with a "
+                           f'position, got names {msg.name}') from None
+
+
 def debug_msg(values: Sequence[float], out: Float64MultiArray | None = None) -> Float64MultiArray:
     """Autopilot internals in the order :data:`contract.DEBUG_FIELDS`."""
     out = out if out is not None else Float64MultiArray()
@@ -288,6 +387,40 @@ def debug_from_msg(msg: Float64MultiArray) -> dict[str, float]:
     if len(msg.data) != len(c.DEBUG_FIELDS):
         raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(msg.data)}')
     return dict(zip(c.DEBUG_FIELDS, msg.data))
+
+
+def debug_cdr(values: Sequence[float]) -> bytes:
+    """:func:`debug_msg` as CDR bytes."""
+    return cdr.float64_array([float(v) for v in values])
+
+
+def debug_from_cdr(data: bytes) -> dict[str, float]:
+    """:func:`debug_from_msg` of the CDR bytes of a Float64MultiArray."""
+    try:
+        values = cdr.read_float64_array(data)
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.DEBUG.name}: {exc}') from None
+    if len(values) != len(c.DEBUG_FIELDS):
+        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(values)}')
+    return dict(zip(c.DEBUG_FIELDS, values))
+
+
+def ack_cdr(ns: int, participant: str) -> bytes:
+    """:func:`ack_msg` as CDR bytes."""
+    return cdr.header(ns, participant)
+
+
+def ack_from_cdr(data: bytes) -> tuple[int, str]:
+    """``(stamp ns, participant)`` of the CDR bytes of an ack."""
+    try:
+        return cdr.read_header(data)
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.ACK.name}: {exc}') from None
+
+
+def clock_cdr(ns: int) -> bytes:
+    """:func:`clock_msg` as CDR bytes."""
+    return cdr.clock(ns)
 
 
 def ack_msg(ns: int, participant: str) -> Header:

@@ -16,8 +16,8 @@ import numpy as np
 from rclpy.node import Node
 
 from remus_msgs_py import contract as c
-from remus_msgs_py.convert import (ConvertError, laserscan_from_contacts, pointcloud_from_contacts,
-                                   state_from_ned, state_from_odometry)
+from remus_msgs_py.convert import (ConvertError, laserscan_cdr, pointcloud_cdr, state_from_ned_cdr,
+                                   state_from_odometry)
 from remus_msgs_py.lockstep import ping_due
 from remus_msgs_py.nodes import spin_node
 from remus_msgs_py.params import ConfigError, build
@@ -57,20 +57,21 @@ class SonarNode(Node):
         self.points_pub = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
         self.scan_pub = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
         if self.state_input == 'ned':
-            self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED))
+            self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED),
+                                     raw=True)  # CDR bytes in and out (remus_msgs_py.cdr)
         else:
             self.create_subscription(Odometry, c.STATE.name, self.on_odometry, topic_profile(c.STATE))
         self.next_ping: float | None = None
         self.psi_prev: float | None = None
-        self.last: tuple[int, PointCloud2, LaserScan | None] | None = None
+        self.last: tuple[int, bytes, bytes | None] | None = None
         self.bad_messages = 0
         self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '
                                f'field of view {params.field_of_view_deg} deg, ping period '
                                f'{params.ping_period} s, state from {self.state_input}')
 
-    def on_ned(self, msg: Float64MultiArray) -> None:
+    def on_ned(self, data: bytes) -> None:
         try:
-            t, x = state_from_ned(msg)
+            t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
             self._bad(exc)
             return
@@ -93,11 +94,11 @@ class SonarNode(Node):
             return
         self.next_ping = t + self.sonar.ping_period
         contacts = ping(self.sonar, north, east, psi)
-        points = pointcloud_from_contacts(ns, contacts.range, contacts.bearing)
+        points = pointcloud_cdr(ns, contacts.range, contacts.bearing)
         self.points_pub.publish(points)
         scan = None
         if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():
-            scan = laserscan_from_contacts(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
+            scan = laserscan_cdr(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
                                            half_fov=self.half_fov, increment=self.increment)
             self.scan_pub.publish(scan)
         self.last = (ns, points, scan)

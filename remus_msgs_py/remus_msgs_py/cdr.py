@@ -1,0 +1,277 @@
+"""Hand-written CDR (XCDR1, plain) encoders and decoders for the contract's per-step messages.
+
+Why: rclpy converts every message between Python objects and C structs on publish and on take
+(an Odometry costs ~37 us per receive, a PointCloud2 ~38 us to serialise), while these
+functions build or read the serialised bytes directly with :mod:`struct`/numpy in a few
+microseconds. ``Publisher.publish(bytes)`` sends such bytes as they are and
+``create_subscription(..., raw=True)`` hands them over untouched, so the messages on the wire
+keep their contract types and any ROS 2 tool (rosbag2, mcap_ros2, rosbags, Foxglove) reads them.
+
+The layout rules (OMG CDR as rmw_fastrtps writes it): a 4-byte encapsulation header
+(``00 01 00 00`` little-endian, ``00 00 00 00`` big-endian); every primitive aligned to its own
+size *relative to the end of that header*; a string is a uint32 length counting a terminating
+NUL, then the bytes and the NUL; a sequence is a uint32 element count, then the elements;
+fixed arrays have no count. Encoders write little-endian and no trailing padding; decoders
+accept either endianness and ignore trailing bytes (Fast DDS pads its own payloads and leaves
+padding uninitialised, so compare decoded messages, never bytes).
+
+Nothing here knows frames or signs: :mod:`remus_msgs_py.convert` decides the values, this
+module only lays them out. Stamps are integer nanoseconds (:func:`contract.stamp_ns`).
+"""
+from __future__ import annotations
+
+import struct
+from typing import NamedTuple, Sequence
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = [
+    'CdrError', 'Field', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
+    'header', 'joint_state', 'laser_scan', 'odometry', 'point_cloud', 'pose_stamped',
+    'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud',
+]
+
+LE_HEADER = b'\x00\x01\x00\x00'
+"""Encapsulation header of plain little-endian CDR."""
+_NS = 1_000_000_000
+_ZERO36 = bytes(36 * 8)
+_TIME = struct.Struct('<iI')
+_STRLEN = struct.Struct('<I')
+_CLOCK = struct.Struct('<4siI')
+_ARRAY_HEAD = struct.Struct('<III4x')  # dims count 0, data_offset, data count, pad to 8
+_7D = struct.Struct('<7d')
+_6D = struct.Struct('<6d')
+
+
+class CdrError(ValueError):
+    """Bytes that are not the expected CDR message; the text names the type and the offset."""
+
+
+# -- writing -------------------------------------------------------------------------------
+
+def _pad(n: int, size: int) -> bytes:
+    """Padding after ``n`` body bytes (header excluded) to align the next value to ``size``."""
+    return bytes(-n % size)
+
+
+def _string(s: str) -> bytes:
+    raw = s.encode('utf-8') + b'\0'
+    return _STRLEN.pack(len(raw)) + raw
+
+
+def _header_body(ns: int, frame_id: str) -> bytes:
+    sec, nanosec = divmod(ns, _NS)
+    return _TIME.pack(sec, nanosec) + _string(frame_id)
+
+
+def clock(ns: int) -> bytes:
+    """``rosgraph_msgs/msg/Clock`` at ``ns``."""
+    sec, nanosec = divmod(ns, _NS)
+    return _CLOCK.pack(LE_HEADER, sec, nanosec)
+
+
+def header(ns: int, frame_id: str) -> bytes:
+    """``std_msgs/msg/Header`` (the lockstep ack)."""
+    return LE_HEADER + _header_body(ns, frame_id)
+
+
+def float64_array(values: Sequence[float] | npt.NDArray[np.float64]) -> bytes:
+    """``std_msgs/msg/Float64MultiArray`` with an empty layout (no dims, data_offset 0)."""
+    data = np.asarray(values, dtype='<f8')
+    if not data.size:  # no padding before an empty sequence
+        return LE_HEADER + bytes(12)
+    return LE_HEADER + _ARRAY_HEAD.pack(0, 0, data.size) + data.tobytes()
+
+
+def joint_state(ns: int, frame_id: str, names: Sequence[str], position: Sequence[float]) -> bytes:
+    """``sensor_msgs/msg/JointState`` with names and positions (velocity and effort empty)."""
+    body = bytearray(_header_body(ns, frame_id))
+    body += _pad(len(body), 4) + _STRLEN.pack(len(names))
+    for name in names:
+        body += _pad(len(body), 4) + _string(name)
+    body += _pad(len(body), 4) + _STRLEN.pack(len(position))
+    if len(position):
+        body += _pad(len(body), 8) + struct.pack(f'<{len(position)}d', *position)
+    body += _pad(len(body), 4) + b'\0' * 8  # velocity [], effort []
+    return LE_HEADER + bytes(body)
+
+
+def pose_stamped(ns: int, frame_id: str, pose: Sequence[float]) -> bytes:
+    """``geometry_msgs/msg/PoseStamped``; ``pose`` = (px, py, pz, qx, qy, qz, qw)."""
+    body = _header_body(ns, frame_id)
+    return LE_HEADER + body + _pad(len(body), 8) + _7D.pack(*pose)
+
+
+def odometry(ns: int, frame_id: str, child_frame_id: str, pose: Sequence[float],
+             twist: Sequence[float]) -> bytes:
+    """``nav_msgs/msg/Odometry`` with zero covariances; ``pose`` = (px, py, pz, qx, qy, qz, qw),
+    ``twist`` = (vx, vy, vz, wx, wy, wz)."""
+    body = bytearray(_header_body(ns, frame_id))
+    body += _pad(len(body), 4) + _string(child_frame_id)
+    body += _pad(len(body), 8) + _7D.pack(*pose) + _ZERO36 + _6D.pack(*twist) + _ZERO36
+    return LE_HEADER + bytes(body)
+
+
+class Field(NamedTuple):
+    """One ``sensor_msgs/msg/PointField``."""
+
+    name: str
+    offset: int
+    datatype: int
+    count: int = 1
+
+
+def point_cloud(ns: int, frame_id: str, fields: Sequence[Field], point_step: int, width: int,
+                data: bytes, *, height: int = 1, is_bigendian: bool = False,
+                is_dense: bool = True) -> bytes:
+    """``sensor_msgs/msg/PointCloud2``; ``data`` is ``height * width * point_step`` bytes."""
+    body = bytearray(_header_body(ns, frame_id))
+    body += _pad(len(body), 4) + struct.pack('<III', height, width, len(fields))
+    for f in fields:
+        body += _pad(len(body), 4) + _string(f.name)
+        body += _pad(len(body), 4) + struct.pack('<IB', f.offset, f.datatype)
+        body += _pad(len(body), 4) + _STRLEN.pack(f.count)
+    body += struct.pack('<?', is_bigendian)
+    body += _pad(len(body), 4) + struct.pack('<III', point_step, point_step * width, len(data))
+    body += data
+    body += struct.pack('<?', is_dense)
+    return LE_HEADER + bytes(body)
+
+
+def laser_scan(ns: int, frame_id: str, angles: Sequence[float], times: Sequence[float],
+               limits: Sequence[float], ranges: npt.NDArray[np.float32],
+               intensities: npt.NDArray[np.float32] | None = None) -> bytes:
+    """``sensor_msgs/msg/LaserScan``: ``angles`` = (min, max, increment), ``times`` =
+    (time_increment, scan_time), ``limits`` = (range_min, range_max), float32 arrays."""
+    body = bytearray(_header_body(ns, frame_id))
+    ranges = np.asarray(ranges, dtype='<f4')
+    inten = np.asarray(intensities if intensities is not None else (), dtype='<f4')
+    body += _pad(len(body), 4) + struct.pack('<7fI', *angles, *times, *limits, ranges.size)
+    body += ranges.tobytes() + _STRLEN.pack(inten.size) + inten.tobytes()
+    return LE_HEADER + bytes(body)
+
+
+# -- reading -------------------------------------------------------------------------------
+
+class _Reader:
+    """A cursor over one serialised message; offsets are relative to the body (after the header)."""
+
+    __slots__ = ('data', 'pos', 'end', 'what')
+
+    def __init__(self, data: bytes, what: str) -> None:
+        if len(data) < 4 or data[0] != 0 or data[1] not in (0, 1):
+            raise CdrError(f'{what}: not plain CDR (encapsulation header {bytes(data[:4]).hex()!r})')
+        self.data = data
+        self.pos = 4
+        self.end = '<' if data[1] == 1 else '>'
+        self.what = what
+
+    def take(self, fmt: str, size: int, align: int) -> tuple:
+        self.pos += -(self.pos - 4) % align
+        try:
+            out = struct.unpack_from(self.end + fmt, self.data, self.pos)
+        except struct.error:
+            raise CdrError(f'{self.what}: truncated at byte {self.pos} of {len(self.data)}') from None
+        self.pos += size
+        return out
+
+    def u32(self) -> int:
+        return self.take('I', 4, 4)[0]
+
+    def string(self) -> str:
+        n = self.u32()
+        raw = bytes(self.data[self.pos:self.pos + n])
+        if n == 0 or len(raw) != n or raw[-1] != 0:
+            raise CdrError(f'{self.what}: bad string of length {n} at byte {self.pos}')
+        self.pos += n
+        return raw[:-1].decode('utf-8')
+
+    def stamp(self) -> int:
+        sec, nanosec = self.take('iI', 8, 4)
+        return sec * _NS + nanosec
+
+    def array(self, dtype: str, size: int, n: int) -> npt.NDArray:
+        if n:
+            self.pos += -(self.pos - 4) % size
+        end = self.pos + n * size
+        if end > len(self.data):
+            raise CdrError(f'{self.what}: sequence of {n} overruns the message at byte {self.pos}')
+        out = np.frombuffer(self.data, dtype=self.end + dtype, count=n, offset=self.pos)
+        self.pos = end
+        return out
+
+
+def read_header(data: bytes) -> tuple[int, str]:
+    """``(stamp ns, frame_id)`` of a ``std_msgs/msg/Header``."""
+    r = _Reader(data, 'std_msgs/msg/Header')
+    return r.stamp(), r.string()
+
+
+def read_float64_array(data: bytes) -> tuple[float, ...]:
+    """The ``data`` of a ``std_msgs/msg/Float64MultiArray`` as Python floats (bit-exact), any layout."""
+    if len(data) >= 16 and data[:4] == LE_HEADER and data[4:8] == b'\0\0\0\0':  # no dims: fast path
+        n = struct.unpack_from('<I', data, 12)[0]
+        if n == 0:
+            return ()
+        try:
+            return struct.unpack_from(f'<{n}d', data, 20)
+        except struct.error:
+            raise CdrError(f'std_msgs/msg/Float64MultiArray: {n} values overrun {len(data)} bytes') from None
+    r = _Reader(data, 'std_msgs/msg/Float64MultiArray')
+    for _ in range(r.u32()):
+        r.string()
+        r.take('II', 8, 4)
+    r.u32()  # data_offset
+    return tuple(r.array('f8', 8, r.u32()).tolist())
+
+
+class JointStateView(NamedTuple):
+    """The fields of a ``sensor_msgs/msg/JointState`` (arrays float64)."""
+
+    ns: int
+    frame_id: str
+    name: list[str]
+    position: npt.NDArray[np.float64]
+    velocity: npt.NDArray[np.float64]
+    effort: npt.NDArray[np.float64]
+
+
+def read_joint_state(data: bytes) -> JointStateView:
+    r = _Reader(data, 'sensor_msgs/msg/JointState')
+    ns, frame = r.stamp(), r.string()
+    names = [r.string() for _ in range(r.u32())]
+    arrays = [r.array('f8', 8, r.u32()) for _ in range(3)]
+    return JointStateView(ns, frame, names, *arrays)
+
+
+class PointCloudView(NamedTuple):
+    """The fields of a ``sensor_msgs/msg/PointCloud2``; ``data`` a view into the message bytes."""
+
+    ns: int
+    frame_id: str
+    height: int
+    width: int
+    fields: list[Field]
+    is_bigendian: bool
+    point_step: int
+    row_step: int
+    data: npt.NDArray[np.uint8]
+    is_dense: bool
+
+
+def read_point_cloud(data: bytes) -> PointCloudView:
+    r = _Reader(data, 'sensor_msgs/msg/PointCloud2')
+    ns, frame = r.stamp(), r.string()
+    height, width, n = r.take('III', 12, 4)
+    fields = []
+    for _ in range(n):
+        name = r.string()
+        offset, datatype = r.take('IB', 5, 4)
+        fields.append(Field(name, offset, datatype, r.u32()))
+    bigendian = r.take('?', 1, 1)[0]
+    point_step, row_step = r.take('II', 8, 4)
+    raw = r.array('u1', 1, r.u32())
+    dense = r.take('?', 1, 1)[0]
+    return PointCloudView(ns, frame, height, width, fields, bool(bigendian), point_step, row_step, raw,
+                          bool(dense))
