@@ -48,7 +48,7 @@ def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path
         assert (run_dir / name).exists(), name
     summary = json.loads((run_dir / 'summary.json').read_text())
     assert summary['completed'] and summary['run']['exit_codes'] == {
-        'mission': 0, 'autopilot': 0, 'sonar': 0, 'dynamics': 0}
+        'mission': 0, 'autopilot': 0, 'sonar': 0, 'dynamics': 0, 'recorder': 0}  # run records by default
     assert summary['psi_oa_max_deg'] > 1.0  # the sonar saw the cluster and the avoidance acted
     assert_no_orphans(run_dir)
 

@@ -73,9 +73,10 @@ def console_command(name: str) -> str:
 
 
 def participants(plan: RunPlan) -> list[str]:
-    """Lockstep ack names the dynamics waits for."""
+    """Lockstep ack names the dynamics waits for (realtime: only for them to be present, so a
+    recorder has matched before the first state; the mission node is no participant there)."""
     if plan.mode != 'lockstep':
-        return []
+        return [p.participant for p in plan.extra if p.participant]
     names = ['mission'] if 'mission' in plan.nodes else []
     return names + [p.participant for p in plan.extra if p.participant]
 
