@@ -11,8 +11,9 @@ dynamics stops stepping and the launcher stops the run.
 In lockstep it is a participant (``ack_name``, default ``mission``): it acks each state once
 taken, and withholds the ack of the final state, so the run ends exactly where the in-process
 runner's does. With ``run_dir`` set it writes ``trajectory.csv`` (the runner's columns, from the
-states, the rudder commands and the autopilot debug topic), ``mission.json`` (outcome) and a
-``progress.json`` the launcher shows live.
+states and the autopilot debug topic, whose ``rudder`` field is the command; with
+``require_debug:=false``, for an autopilot without that topic, from the rudder topic),
+``mission.json`` (outcome) and a ``progress.json`` the launcher shows live.
 """
 from __future__ import annotations
 
@@ -92,8 +93,10 @@ class MissionNode(Node):
         # per-step topics are taken as CDR bytes (remus_msgs_py.cdr)
         self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
                                  raw=True)
-        self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
-                                                   topic_profile(c.RUDDER), raw=True)
+        # With the debug topic required (remus-autopilot) its 'rudder' field is the command, the
+        # same double as on the rudder topic, so one message per step reaches us instead of two.
+        self.rudder_sub = None if self.require_debug else self.create_subscription(
+            JointState, c.RUDDER.name, self.on_rudder, topic_profile(c.RUDDER), raw=True)
         self.debug_sub = self.create_subscription(Float64MultiArray, c.DEBUG.name, self.on_debug,
                                                   topic_profile(c.DEBUG), raw=True)
 
@@ -168,7 +171,8 @@ class MissionNode(Node):
         """
         if not self.ack:
             return
-        if self.rudder_sub.get_publisher_count() < 1 or (
+        answers = self.debug_sub if self.rudder_sub is None else self.rudder_sub
+        if answers.get_publisher_count() < 1 or (
                 self.require_debug and self.debug_sub.get_publisher_count() < 1):
             if not self.warned_unmatched:
                 self.warned_unmatched = True
@@ -191,7 +195,10 @@ class MissionNode(Node):
             self._bad(exc)
             return
         self.nearest = d['nearest_contact']
-        self.debugs[c.stamp_ns(d['t'])] = d
+        ns = c.stamp_ns(d['t'])
+        self.debugs[ns] = d
+        if self.rudder_sub is None:
+            self.rudders[ns] = d['rudder']
 
     # -- the end -----------------------------------------------------------------------------
 
