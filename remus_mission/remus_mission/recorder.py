@@ -25,6 +25,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
 from typing import Literal
 
+import remus_msgs_py.cdr as cdr
 import remus_msgs_py.contract as c
 from remus_msgs_py.lockstep import ping_due
 
@@ -185,47 +186,21 @@ def read_stamp(rule: StampRule, data: bytes) -> int | None:
 
 
 def read_array_t(data: bytes) -> float | None:
-    """``data[0]`` of a CDR ``std_msgs/Float64MultiArray`` (any layout dims), None if empty or
-    malformed. Offsets are aligned from the end of the 4-byte encapsulation header (CDR)."""
-    end = _endian(data)
-    if end is None:
-        return None
+    """``data[0]`` of a CDR ``std_msgs/msg/Float64MultiArray`` (any layout), None if empty or
+    malformed."""
     try:
-        pos = 4
-        (dims,) = struct.unpack_from(end + 'I', data, pos)
-        pos += 4
-        for _ in range(dims):  # MultiArrayDimension: string label, uint32 size, uint32 stride
-            pos = _align(pos, 4)
-            (length,) = struct.unpack_from(end + 'I', data, pos)
-            pos = _align(pos + 4 + length, 4) + 8
-        pos = _align(pos, 4) + 4  # data_offset
-        (count,) = struct.unpack_from(end + 'I', data, pos)
-        if count == 0:
-            return None
-        pos = _align(pos + 4, 8)
-        (t,) = struct.unpack_from(end + 'd', data, pos)
-    except struct.error:
+        values = cdr.read_float64_array(data)
+    except (cdr.CdrError, struct.error):
         return None
-    return float(t)
+    return float(values[0]) if values else None
 
 
 def read_frame_id(data: bytes) -> str | None:
-    """``frame_id`` of a CDR ``std_msgs/Header`` (the lockstep ack's participant name)."""
-    end = _endian(data)
-    if end is None:
-        return None
+    """``frame_id`` of a CDR ``std_msgs/msg/Header`` (the lockstep ack's participant name)."""
     try:
-        (length,) = struct.unpack_from(end + 'I', data, 12)
-        raw = data[16:16 + length]
-    except struct.error:
+        return cdr.read_header(data)[1]
+    except (cdr.CdrError, struct.error, UnicodeDecodeError):
         return None
-    if length == 0 or len(raw) != length:
-        return None
-    return raw[:-1].decode('utf-8', 'replace')
-
-
-def _align(pos: int, size: int) -> int:
-    return 4 + (pos - 4 + size - 1) // size * size
 
 
 # -- the lockstep gate -------------------------------------------------------------------------

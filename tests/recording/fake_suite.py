@@ -28,6 +28,8 @@ def main() -> int:
     parser.add_argument('--points', type=int, default=20, help='sonar returns per ping')
     parser.add_argument('--wait-subscribers', type=float, default=10.0)
     parser.add_argument('--resend', type=float, default=0.5)
+    parser.add_argument('--give-up', type=float, default=10.0,
+                        help='lockstep: stop when no ack came for this many seconds')
     args = parser.parse_args()
 
     import rclpy
@@ -87,12 +89,18 @@ def main() -> int:
         publish(c.DEBUG.name, cv.debug_msg([t] + [0.5] * (len(c.DEBUG_FIELDS) - 1)))
         publish(c.ACK.name, cv.ack_msg(ns, 'mission'))
         if args.lockstep:
-            last_send = time.monotonic()
+            sent = last_send = time.monotonic()
             while not all((name, ns) in acks for name in args.lockstep):
                 rclpy.spin_once(node, timeout_sec=0.01)
                 if time.monotonic() - last_send > args.resend:
                     publish(c.STATE_NED.name, cv.state_ned_msg(t, x))
                     last_send = time.monotonic()
+                if time.monotonic() - sent > args.give_up:
+                    break
+            else:
+                continue
+            print(json.dumps({'counts': counts, 'gave_up_at_step': i}), flush=True)
+            return 3
         elif args.rate > 0.0:
             while time.perf_counter() < t0 + (i + 1) / args.rate:
                 pass

@@ -1,0 +1,251 @@
+"""The player: publish a bag's recorded topics into a live graph (``remus-sim replay``).
+
+Messages go out as the recorded CDR bytes (no deserialisation) on publishers with the QoS the
+recorded publishers offered (:func:`remus_mission.bag.playback_qos`: a transient-local topic
+stays transient-local, so a node started later still gets the mission path), in the order and
+at the times :mod:`remus_mission.replay` plans; ``/clock`` is driven from the bag, so nodes
+running ``use_sim_time`` see the recorded time.
+
+``wait_for`` turns the replay into a lockstep driver for a node under test: after each step
+that holds a message on ``answer_to`` (default the lossless state), the player waits until a
+message stamped like it arrives on ``wait_for`` (e.g. a fresh remus-autopilot's rudder) before
+the next step, so the node never falls behind and the replay is deterministic at any rate.
+"""
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+import remus_msgs_py.contract as c
+from remus_msgs_py.qos import topic_profile
+
+from .bag import BagInfo, OfferedQos, bag_info, iter_raw, message_definition, parse_offered_qos
+from .bag import playback_qos
+from .recorder import read_stamp, stamp_rule
+from .recorder_node import _message_class
+from .replay import ReplayOptions, Step, is_latched, plan_steps, select_topics
+
+__all__ = ['Player', 'ReplayReport', 'playable_types', 'replay']
+
+_RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
+_DURABILITY = {'transient_local': DurabilityPolicy.TRANSIENT_LOCAL,
+               'volatile': DurabilityPolicy.VOLATILE}
+
+
+@dataclass
+class ReplayReport:
+    """What a replay did: messages published per (published) topic, topics skipped and why,
+    steps whose answer never came (with ``wait_for``), passes played, interrupted or not."""
+
+    published: dict[str, int] = field(default_factory=dict)
+    skipped: tuple[tuple[str, str], ...] = ()
+    unanswered: list[float] = field(default_factory=list)
+    passes: int = 0
+    interrupted: bool = False
+
+
+def playable_types(types: Iterable[str]) -> set[str]:
+    """The types among ``types`` whose Python message class imports here."""
+    ok = set()
+    for type_name in types:
+        try:
+            _message_class(type_name)
+        except (ImportError, AttributeError, ValueError):
+            continue
+        ok.add(type_name)
+    return ok
+
+
+def _qos(profile: OfferedQos) -> QoSProfile:
+    return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=profile.depth,
+                      reliability=_RELIABILITY.get(profile.reliability, ReliabilityPolicy.RELIABLE),
+                      durability=_DURABILITY.get(profile.durability, DurabilityPolicy.VOLATILE))
+
+
+class Player(Node):
+    """Publishes one bag; :meth:`play` runs the replay in the caller's thread."""
+
+    def __init__(self, bag: Path, options: ReplayOptions, *, wait_for: str = '',
+                 answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0) -> None:
+        super().__init__('remus_replay')
+        self.bag = bag
+        self.options = options
+        self.info: BagInfo = bag_info(bag)
+        recorded = [(t.name, t.type_name, t.message_encoding) for t in self.info.topics]
+        self.selection = select_topics(recorded, options,
+                                       playable_types({t for _, t, _ in recorded}))
+        self.remap = dict(options.remap)
+        self.report = ReplayReport(skipped=self.selection.skipped)
+        self.latched: set[str] = set()
+        self.pubs: dict[str, Any] = {}
+        for name, type_name in self.selection.play:
+            info = self.info.topic(name)
+            where = f'{bag}: {name}'
+            offered = parse_offered_qos(info.qos_yaml, where=where) if info.qos_yaml else ()
+            qos = playback_qos(offered, depth=max(100, *(q.depth for q in offered), 1))
+            if qos.durability == 'transient_local':
+                self.latched.add(name)
+            out = self.remap.get(name, name)
+            self.pubs[name] = self.create_publisher(_message_class(type_name), out, _qos(qos))
+            self.report.published[out] = 0
+        self.clock_pub = None
+        if options.clock and c.CLOCK.name not in self.pubs:
+            from rosgraph_msgs.msg import Clock
+            self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
+            self.report.published[c.CLOCK.name] = 0
+        self.wait_for = wait_for
+        self.answer_to = answer_to
+        self.wait_timeout = wait_timeout
+        self._answers: set[int] = set()
+        if wait_for:
+            if answer_to not in self.pubs:
+                raise ValueError(f'{bag}: --answer-to {answer_to} is not among the topics played '
+                                 f'({", ".join(sorted(self.pubs)) or "none"})')
+            state_type = self.info.topic(answer_to).type_name
+            self._state_rule = stamp_rule(answer_to, state_type, message_definition(state_type))
+            self._answer_type = self._type_of(wait_for)
+            definition = message_definition(self._answer_type)
+            self._answer_rule = stamp_rule(wait_for, self._answer_type, definition)
+            self.create_subscription(_message_class(self._answer_type), wait_for, self._on_answer,
+                                     QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
+                                                reliability=ReliabilityPolicy.RELIABLE), raw=True)
+
+    def _type_of(self, topic: str) -> str:
+        try:
+            return self.info.topic(topic).type_name
+        except Exception:
+            return c.topic_by_name(topic).type
+
+    def _on_answer(self, data: bytes) -> None:
+        ns = read_stamp(self._answer_rule, data)
+        if ns is not None:
+            self._answers.add(ns)
+
+    # -- playing ---------------------------------------------------------------------------
+
+    def _spin_until(self, executor: Any, deadline: float, done: Callable[[], bool]) -> bool:
+        while not done():
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                return done()
+            executor.spin_once(timeout_sec=min(left, 0.05))
+        return True
+
+    def wait_for_peers(self, executor: Any, timeout: float) -> list[str]:
+        """With ``wait_for``: wait until the node under test publishes it and subscribes to
+        ``answer_to``; return what is still missing after ``timeout`` s."""
+        if not self.wait_for:
+            return []
+        answer_pub = self.pubs.get(self.answer_to)
+
+        def missing() -> list[str]:
+            out = []
+            if self.count_publishers(self.wait_for) < 1:
+                out.append(f'a publisher on {self.wait_for}')
+            if answer_pub is not None and answer_pub.get_subscription_count() < 1:
+                out.append(f'a subscriber on {self.remap.get(self.answer_to, self.answer_to)}')
+            return out
+
+        self._spin_until(executor, time.monotonic() + timeout, lambda: not missing())
+        if not missing():  # let discovery finish both ways before the first message
+            self._spin_until(executor, time.monotonic() + 0.3, lambda: False)
+        return missing()
+
+    def play(self, executor: Any, stop: Callable[[], bool] = lambda: False) -> ReplayReport:
+        """Play the selection (again and again with ``loop``) until done or ``stop()``."""
+        names = [name for name, _ in self.selection.play]
+        if not names:
+            return self.report
+        first = self.info.start_ns or 0
+        while True:
+            self.report.passes += 1
+            steps = plan_steps(iter_raw(self.bag, names), self.options, first_ns=first,
+                               latched=self.latched)
+            if not self._play_pass(executor, steps, stop):
+                self.report.interrupted = stop()
+                return self.report
+            if not self.options.loop or stop():
+                return self.report
+
+    def _play_pass(self, executor: Any, steps: Iterable[Step], stop: Callable[[], bool]) -> bool:
+        start = time.monotonic()
+        shift = 0.0  # wall seconds spent waiting for answers, added to every later due time
+        for step in steps:
+            if stop():
+                return False
+            due = start + step.due + shift
+            if due > time.monotonic():
+                self._spin_until(executor, due, stop)
+            if step.clock is not None and self.clock_pub is not None:
+                self.clock_pub.publish(step.clock)
+                self.report.published[c.CLOCK.name] += 1
+            awaited = None
+            for topic, data, _ in step.messages:
+                self.pubs[topic].publish(data)
+                self.report.published[self.remap.get(topic, topic)] += 1
+                if self.wait_for and topic == self.answer_to:
+                    awaited = read_stamp(self._state_rule, data)
+            if awaited is not None:
+                began = time.monotonic()
+                ok = self._spin_until(executor, began + self.wait_timeout,
+                                      lambda: awaited in self._answers or stop())
+                if not ok:
+                    self.report.unanswered.append(awaited / 1e9)
+                    self.get_logger().warning(
+                        f'no answer on {self.wait_for} to the state at t={awaited / 1e9} s '
+                        f'within {self.wait_timeout} s')
+                shift += time.monotonic() - began
+        executor.spin_once(timeout_sec=0.0)
+        return True
+
+
+def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
+           answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0, delay: float = 0.0,
+           peer_timeout: float = 30.0, log: Callable[[str], None] = print,
+           args: list[str] | None = None) -> ReplayReport:
+    """Initialise rclpy, play ``bag`` once (or in a loop), shut down; the report.
+
+    Skipped topics are reported through ``log`` before playing. Raises BagError for a bag
+    that cannot be read (missing, truncated, corrupt), ValueError for bad options, and
+    RuntimeError when ``wait_for`` peers do not appear within ``peer_timeout`` s. Ctrl-C ends
+    the replay early (``report.interrupted``).
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+
+    info = bag_info(bag)  # check the file before starting ROS
+    del info
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = Player(bag, options, wait_for=wait_for, answer_to=answer_to,
+                      wait_timeout=wait_timeout)
+        unselected = [name for name, reason in node.report.skipped if reason == 'not selected']
+        for name, reason in node.report.skipped:
+            if reason != 'not selected':
+                log(f'skipped {name}: {reason}')
+        if unselected:
+            log(f'not selected: {", ".join(unselected)}')
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        try:
+            missing = node.wait_for_peers(executor, peer_timeout)
+            if missing:
+                raise RuntimeError(f'no {" and no ".join(missing)} after {peer_timeout:g} s '
+                                   f'(is the node under test running on this ROS domain?)')
+            if delay > 0.0:
+                node._spin_until(executor, time.monotonic() + delay, lambda: False)
+            return node.play(executor)
+        except (KeyboardInterrupt, ExternalShutdownException):
+            node.report.interrupted = True
+            return node.report
+    finally:
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
