@@ -91,8 +91,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 self.ackp = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
                 self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
                                          raw=True)
-                self.create_subscription(JointState, c.RUDDER.name, rudder_from_cdr, topic_profile(c.RUDDER),
-                                         raw=True)
+                # as remus-mission with its own autopilot: the rudder comes with the debug vector
                 self.create_subscription(Float64MultiArray, c.DEBUG.name, debug_from_cdr, topic_profile(c.DEBUG),
                                          raw=True)
             else:  # recorder stand-in: every contract topic as raw CDR, ack on the NED state
@@ -202,12 +201,32 @@ def env_for(domain: int) -> dict[str, str]:
     return env
 
 
-def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = False) -> dict[str, float]:
+def real_recorder(scenario: str, run_dir: Path) -> list:
+    """The ProcessSpec ``remus-sim run`` adds for its recorder (bag in ``run_dir``)."""
+    import shutil
+
+    from remus_mission.cli import run as run_cli
+    from remus_mission.scenario import find_scenario
+    parser = argparse.ArgumentParser()
+    run_cli.add_arguments(parser)
+    args = parser.parse_args([scenario])
+    shutil.copyfile(find_scenario(scenario), run_dir / 'scenario.yaml')  # the launcher writes it too
+    return [spec for hook in run_cli.EXTRA_PROCESS_HOOKS for spec in hook(args, run_dir)]
+
+
+def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = False,
+             recorder: str = 'standin', scenario: str = 'appendix_a') -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'ring.json')
         procs = []
         pre = (lambda: os.sched_setaffinity(0, set(cpus))) if cpus else None
-        for role in (('recorder',) if record else ()) + ('mission', 'autopilot', 'sonar', 'dynamics'):
+        if record and recorder == 'real':
+            for spec in real_recorder(scenario, Path(tmp)):
+                procs.append(subprocess.Popen(list(spec.argv), env=env_for(domain), start_new_session=True,
+                                              preexec_fn=pre, stdout=subprocess.DEVNULL,
+                                              stderr=subprocess.DEVNULL))
+        for role in (('recorder',) if record and recorder != 'real' else ()) + (
+                'mission', 'autopilot', 'sonar', 'dynamics'):
             procs.append(subprocess.Popen([sys.executable, __file__, '--role', role, '--steps', str(steps),
                                            '--out', out, *(['--record'] if record else [])],
                                           env=env_for(domain), start_new_session=True,
@@ -231,7 +250,8 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
 _STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
 
 
-def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool) -> dict[str, float]:
+def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
+              recorder: str = 'standin') -> dict[str, float]:
     """The suite through the launcher's Python API (what ``remus-sim run`` calls); with ``record``
     a recorder stand-in (this file's ``recorder`` role: every contract topic, raw) is an extra
     lockstep participant, as the real recorder will be."""
@@ -242,8 +262,11 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool) 
     s = load_scenario(find_scenario(scenario))
     with tempfile.TemporaryDirectory() as tmp:
         run_dir = Path(tmp)
-        extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
-                             participant='recorder'),) if record else ()
+        if record and recorder == 'real':
+            extra: tuple = tuple(real_recorder(scenario, run_dir))
+        else:
+            extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
+                                 participant='recorder'),) if record else ()
         result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
                                  cpus=tuple(cpus) if cpus else None))
         if not result.ok:
@@ -276,17 +299,31 @@ def main() -> int:
     ap.add_argument('--record', action='store_true',
                     help='add a recorder stand-in (subscribes to every contract topic, acks each state) '
                          'as a lockstep participant to both the suite and the ring')
+    ap.add_argument('--recorder', choices=('standin', 'real'), default='real',
+                    help="with --record: 'real' = remus-sim run's own recorder writing an MCAP bag "
+                         "(default), 'standin' = this file's raw subscriber that acks on the state")
+    ap.add_argument('--only', choices=('ring', 'suite'), default=None, help='measure one side only')
     a = ap.parse_args()
     if a.role:
         return ring_role(a.role, a.steps, a.out, not a.record)
-    ring = run_ring(a.steps, a.domain_id, a.cpu, a.record)
-    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record)
+    if a.only == 'ring':
+        ring = run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario)
+        print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
+        return 0
+    if a.only == 'suite':
+        suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder)
+        print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
+              f"{suite['rtf']:.1f}x real time")
+        return 0
+    ring = run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario)
+    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder)
     ratio = suite['steps_per_s'] / ring['steps_per_s']
     print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
     print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
           f"{suite['rtf']:.1f}x real time ({a.scenario}; launcher wall incl. start/stop {suite['launcher_wall']:.1f} s)")
     print(f"ratio suite / bare ring = {ratio:.3f}  (goal >= 0.90); real-time factor goal >= 50x")
-    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu, 'record': a.record}))
+    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu, 'record': a.record,
+                      'recorder': a.recorder if a.record else None}))
     return 0
 
 

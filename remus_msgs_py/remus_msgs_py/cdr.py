@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    'CdrError', 'Field', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
+    'CdrError', 'Field', 'FixedCloud', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
     'header', 'joint_state', 'laser_scan', 'odometry', 'point_cloud', 'pose_stamped',
     'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud',
 ]
@@ -139,6 +139,52 @@ def point_cloud(ns: int, frame_id: str, fields: Sequence[Field], point_step: int
     return LE_HEADER + bytes(body)
 
 
+class FixedCloud:
+    """PointCloud2 bytes of one fixed layout (``fields``, point record ``dtype``), height 1, dense:
+    the sonar's clouds, written and read without walking the field list each time.
+
+    The field block (count, fields, is_bigendian, point_step) always starts 4-aligned (after
+    width), so its bytes do not depend on the frame name and are built once.
+    """
+
+    def __init__(self, fields: Sequence[Field], dtype: np.dtype) -> None:
+        self.dtype = np.dtype(dtype)
+        blk = bytearray(_STRLEN.pack(len(fields)))
+        for f in fields:
+            blk += _pad(len(blk), 4) + _string(f.name)
+            blk += _pad(len(blk), 4) + struct.pack('<IB', f.offset, f.datatype)
+            blk += _pad(len(blk), 4) + _STRLEN.pack(f.count)
+        blk += b'\0'  # is_bigendian false
+        blk += _pad(len(blk), 4) + _STRLEN.pack(self.dtype.itemsize)
+        self.block = bytes(blk)
+        self.fields = tuple(fields)
+
+    def encode(self, ns: int, frame_id: str, points: npt.NDArray) -> bytes:
+        """The cloud of ``points`` (a record array of :attr:`dtype`, shape (width,))."""
+        head = _header_body(ns, frame_id)
+        data = points.tobytes()
+        width = int(points.shape[0])
+        return b''.join((LE_HEADER, head, _pad(len(head), 4), struct.pack('<II', 1, width), self.block,
+                         struct.pack('<II', self.dtype.itemsize * width, len(data)), data, b'\x01'))
+
+    def read(self, data: bytes) -> tuple[int, npt.NDArray] | None:
+        """``(stamp ns, points)`` when ``data`` is a cloud of exactly this layout, else None (then
+        use :func:`read_point_cloud`). ``points`` is a read-only view into ``data``."""
+        if len(data) < 16 or data[:4] != LE_HEADER:
+            return None
+        sec, nanosec, n = struct.unpack_from('<iII', data, 4)
+        pos = 16 + n
+        pos += -(pos - 4) % 4
+        end = pos + 8 + len(self.block)
+        if len(data) < end + 8 or data[pos + 8:end] != self.block:
+            return None
+        height, width = struct.unpack_from('<II', data, pos)
+        count = struct.unpack_from('<I', data, end + 4)[0]
+        if height != 1 or count != width * self.dtype.itemsize or end + 8 + count > len(data):
+            return None
+        return sec * _NS + nanosec, np.frombuffer(data, dtype=self.dtype, count=width, offset=end + 8)
+
+
 def laser_scan(ns: int, frame_id: str, angles: Sequence[float], times: Sequence[float],
                limits: Sequence[float], ranges: npt.NDArray[np.float32],
                intensities: npt.NDArray[np.float32] | None = None) -> bytes:
@@ -201,6 +247,13 @@ class _Reader:
         self.pos = end
         return out
 
+    def doubles(self) -> tuple[float, ...]:
+        """A float64 sequence as Python floats (cheaper than numpy for a handful)."""
+        n = self.u32()
+        if not n:
+            return ()
+        return self.take(f'{n}d', 8 * n, 8)
+
 
 def read_header(data: bytes) -> tuple[int, str]:
     """``(stamp ns, frame_id)`` of a ``std_msgs/msg/Header``."""
@@ -232,17 +285,16 @@ class JointStateView(NamedTuple):
     ns: int
     frame_id: str
     name: list[str]
-    position: npt.NDArray[np.float64]
-    velocity: npt.NDArray[np.float64]
-    effort: npt.NDArray[np.float64]
+    position: tuple[float, ...]
+    velocity: tuple[float, ...]
+    effort: tuple[float, ...]
 
 
 def read_joint_state(data: bytes) -> JointStateView:
     r = _Reader(data, 'sensor_msgs/msg/JointState')
     ns, frame = r.stamp(), r.string()
     names = [r.string() for _ in range(r.u32())]
-    arrays = [r.array('f8', 8, r.u32()) for _ in range(3)]
-    return JointStateView(ns, frame, names, *arrays)
+    return JointStateView(ns, frame, names, r.doubles(), r.doubles(), r.doubles())
 
 
 class PointCloudView(NamedTuple):

@@ -52,7 +52,7 @@ _POINT_FIELDS = [PointField(name=n, offset=o, datatype=PointField.FLOAT64 if f =
                             else PointField.FLOAT32, count=1)
                  for (n, f), o in zip(c.POINT_FIELDS, (0, 8, 16, 20, 24))]
 _STD_NAMES = [f.name for f in _POINT_FIELDS]
-_CDR_FIELDS = [cdr.Field(f.name, f.offset, f.datatype, f.count) for f in _POINT_FIELDS]
+_CLOUD = cdr.FixedCloud([cdr.Field(f.name, f.offset, f.datatype, f.count) for f in _POINT_FIELDS], _POINT_DTYPE)
 _NP_OF_FIELD = {PointField.INT8: 'i1', PointField.UINT8: 'u1', PointField.INT16: 'i2',
                 PointField.UINT16: 'u2', PointField.INT32: 'i4', PointField.UINT32: 'u4',
                 PointField.FLOAT32: 'f4', PointField.FLOAT64: 'f8'}
@@ -232,13 +232,15 @@ def pointcloud_from_contacts(ns: int, rng: FloatArray, bearing: FloatArray,
 
 def pointcloud_cdr(ns: int, rng: FloatArray, bearing: FloatArray, frame: str = c.FRAME_SONAR) -> bytes:
     """:func:`pointcloud_from_contacts` as CDR bytes."""
-    return cdr.point_cloud(ns, frame, _CDR_FIELDS, _POINT_DTYPE.itemsize, int(rng.shape[0]),
-                           _points(rng, bearing).tobytes())
+    return _CLOUD.encode(ns, frame, _points(rng, bearing))
 
 
 def contacts_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray]:
     """``(stamp ns, range, bearing)`` of the CDR bytes of any PointCloud2, as
     :func:`contacts_from_pointcloud`."""
+    std = _CLOUD.read(data)
+    if std is not None:  # remus-sonar's layout: no field walk
+        return std[0], std[1]['range'].astype(np.float64), -std[1]['bearing']
     try:
         view = cdr.read_point_cloud(data)
     except cdr.CdrError as exc:

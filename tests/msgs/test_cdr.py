@@ -164,9 +164,9 @@ def test_rclpy_joint_state_reads_back(seed):
     v = cdr.read_joint_state(serialize_message(msg))
     assert (v.ns, v.frame_id, v.name) == (msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec,
                                          msg.header.frame_id, list(msg.name))
-    assert v.position.tolist() == list(msg.position)
-    assert v.velocity.tolist() == list(msg.velocity)
-    assert v.effort.tolist() == []
+    assert v.position == tuple(msg.position)
+    assert v.velocity == tuple(msg.velocity)
+    assert v.effort == ()
 
 
 @pytest.mark.parametrize('seed', SEEDS)

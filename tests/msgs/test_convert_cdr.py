@@ -90,3 +90,20 @@ def test_bad_cdr_raises_a_convert_error_naming_the_topic():
         cv.state_from_ned_cdr(cv.debug_cdr([1.0]))
     with pytest.raises(cv.ConvertError, match='/remus/autopilot/debug'):
         cv.debug_from_cdr(b'\x00\x01')
+
+
+@pytest.mark.parametrize('seed', SEEDS)
+def test_the_sonar_layout_is_read_by_the_fixed_cloud_and_equals_the_general_reader(seed):
+    rng, brg = contacts(seed)
+    data = cv.pointcloud_cdr(seed, rng, brg, frame='sonar'[:seed % 6])
+    assert cv._CLOUD.read(data) is not None
+    view = cv.cdr.read_point_cloud(data)
+    want = cv.contacts_from_pointcloud(view)
+    got = cv.contacts_from_cdr(data)
+    np.testing.assert_array_equal(got[1], want[0])
+    np.testing.assert_array_equal(got[2], want[1])
+
+
+def test_another_layout_is_not_taken_for_the_sonar_layout():
+    from tests.bag.samples import point_cloud
+    assert cv._CLOUD.read(serialize_message(point_cloud(0))) is None
