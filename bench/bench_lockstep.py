@@ -13,10 +13,15 @@
 Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-time factor
 (goal >= 50x at dt = 0.0625 s). Usage::
 
-    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0] [--record]
+    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
+                                                 [--record [--recorder real|standin]] [--repeat N]
 
-``--record`` adds a recorder stand-in (every contract topic, raw, acking each state) as a lockstep
-participant to both; the real recorder (issue 4) is not in this tree yet.
+``--record`` adds the recorder ``remus-sim run`` starts (an MCAP bag, a lockstep participant that
+acks once it holds every message of the step) to both the suite and the ring; ``--recorder
+standin`` uses this file's raw subscriber acking on the state instead. ``--cpu 0`` pins every
+process to CPU 0 (the launcher's ``cpus``). Both sides publish and take the per-step messages as
+hand-encoded CDR (:mod:`remus_msgs_py.cdr`), so the ring stays a fair baseline. ``--repeat N``
+keeps the fastest of N alternating runs of each side (the machine may be shared).
 """
 from __future__ import annotations
 
@@ -302,21 +307,34 @@ def main() -> int:
     ap.add_argument('--recorder', choices=('standin', 'real'), default='real',
                     help="with --record: 'real' = remus-sim run's own recorder writing an MCAP bag "
                          "(default), 'standin' = this file's raw subscriber that acks on the state")
+    ap.add_argument('--repeat', type=int, default=1,
+                    help='measure each side N times, alternating, and keep the fastest (other load '
+                         'on the machine only ever slows a run down)')
     ap.add_argument('--only', choices=('ring', 'suite'), default=None, help='measure one side only')
     a = ap.parse_args()
     if a.role:
         return ring_role(a.role, a.steps, a.out, not a.record)
+    rings, suites = [], []
+    print(f'load average before: {os.getloadavg()[0]:.2f}', file=sys.stderr)
+    for _ in range(max(1, a.repeat)):
+        if a.only != 'suite':
+            rings.append(run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario))
+        if a.only != 'ring':
+            suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder))
+    best = lambda runs: max(runs, key=lambda r: r['steps_per_s'])  # noqa: E731
     if a.only == 'ring':
-        ring = run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario)
+        ring = best(rings)
         print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
         return 0
     if a.only == 'suite':
-        suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder)
+        suite = best(suites)
         print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
               f"{suite['rtf']:.1f}x real time")
         return 0
-    ring = run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario)
-    suite = run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder)
+    ring, suite = best(rings), best(suites)
+    if a.repeat > 1:
+        print('runs (steps/s): ring ' + ' '.join(f"{r['steps_per_s']:.0f}" for r in rings)
+              + ', suite ' + ' '.join(f"{r['steps_per_s']:.0f}" for r in suites))
     ratio = suite['steps_per_s'] / ring['steps_per_s']
     print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
     print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
