@@ -171,8 +171,7 @@ def _endian(data: bytes) -> str | None:
 
 def read_stamp(rule: StampRule, data: bytes) -> int | None:
     """The sender's stamp [ns] of the CDR message ``data``; None without one or if ``data`` is
-    too short. A zero stamp is returned as 0 (the first state is stamped 0; for other messages
-    the caller treats 0 as "not set")."""
+    too short. A zero stamp is a stamp (the first state is stamped 0)."""
     if rule == 'none':
         return None
     if rule == 'array_t':

@@ -38,8 +38,8 @@ from typing import Any, Callable, Sequence
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from remus_msgs_py import contract as c
-from remus_msgs_py.convert import ack_msg
+import remus_msgs_py.contract as c
+import remus_msgs_py.cdr as cdr
 from remus_msgs_py.params import ConfigError, build, to_mapping
 from remus_msgs_py.qos import profile, topic_profile
 from remus_msgs_py.rosparams import flatten, unflatten
@@ -254,10 +254,13 @@ class Recorder(Node):
         for feed in self._feeds:
             ws.add_subscription(feed.sub.handle)
         ws.wait(timeout_ns)
+        ready = set(ws.get_ready_entities('subscription'))
         batch: list[tuple[int, int, _Feed, bytes, dict[str, Any]]] = []
         order = 0
         for feed in self._feeds:
             handle = feed.sub.handle
+            if handle.pointer not in ready:
+                continue
             with handle:
                 while (taken := handle.take_message(feed.msg_type, True)) is not None:
                     data, info = taken
@@ -279,7 +282,7 @@ class Recorder(Node):
         if feed.recorded:
             if not feed.registered:
                 self._register(feed)
-            self._writer.write(feed.topic, data, log_ns, stamp if stamp else log_ns)
+            self._writer.write(feed.topic, data, log_ns, stamp if stamp is not None else log_ns)
             self._written_since_flush += 1
             self._ledger.note(feed.topic if participant is None
                               else f'{feed.topic}#{participant}', seq)
@@ -321,7 +324,7 @@ class Recorder(Node):
     def _acknowledge(self, stamps: Sequence[int]) -> None:
         if self._ack_pub is not None:  # not joined: the dynamics cannot have started without us
             for ns in stamps:
-                self._ack_pub.publish(ack_msg(ns, self.params.lockstep.name))
+                self._ack_pub.publish(cdr.header(ns, self.params.lockstep.name))
         if self._gate.open:
             if self._open_since is None or stamps:
                 self._open_since = time.monotonic()
@@ -385,9 +388,17 @@ class Recorder(Node):
             summary['missing'] = str(self._ledger.missing)
             summary['not_awaited'] = ','.join(sorted(self._dropped))
             writer.add_metadata(SUMMARY_RECORD, summary)
-        self.get_logger().info(
+        lost = self._ledger.missing
+        (self.get_logger().error if lost else self.get_logger().info)(
             f'wrote {writer.message_count} messages on {len(streams)} streams to '
-            f'{writer.path} ({self._ledger.missing} known lost)')
+            f'{writer.path} ({lost} known lost'
+            + (': gaps in ' + ', '.join(n for n, s in sorted(streams.items()) if s.missing)
+               if lost else '') + ')')
+
+    @property
+    def lost(self) -> int:
+        """Messages known lost (gaps in the publishers' sequence numbers)."""
+        return self._ledger.missing
 
 
 def main(args: Sequence[str] | None = None) -> int:
@@ -395,7 +406,10 @@ def main(args: Sequence[str] | None = None) -> int:
 
     rclpy's own signal handlers are not installed: they shut the context down at once, which
     would lose what is still queued; the recorder drains first, then shuts down. Exit codes:
-    0 done, 1 the bag could not be written, 2 bad parameters or the output exists.
+    0 done, 1 the bag could not be written, 2 bad parameters or the output exists, 4 the bag is
+    finalised but messages were lost (gaps in the publishers' sequence numbers: only possible
+    when the recorder does not take part in the lockstep and was starved longer than the DDS
+    buffers last), so a lossy recording never passes silently.
     """
     import rclpy
     from rclpy.signals import SignalHandlerOptions
@@ -419,6 +433,8 @@ def main(args: Sequence[str] | None = None) -> int:
         if node is not None:
             try:
                 node.close()
+                if node.lost and code == 0:
+                    code = 4
             except BagError as exc:
                 print(f'remus-recorder: error: {exc}', file=sys.stderr)
                 code = 1

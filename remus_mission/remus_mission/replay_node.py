@@ -157,6 +157,16 @@ class Player(Node):
             self._spin_until(executor, time.monotonic() + 0.3, lambda: False)
         return missing()
 
+    def wait_for_subscribers(self, executor: Any, timeout: float) -> list[str]:
+        """Wait until every topic to be played has a matched subscription (discovery can take
+        seconds on a loaded machine); return the published names still without one."""
+        def missing() -> list[str]:
+            return [self.remap.get(n, n) for n, pub in self.pubs.items()
+                    if pub.get_subscription_count() < 1]
+
+        self._spin_until(executor, time.monotonic() + timeout, lambda: not missing())
+        return missing()
+
     def play(self, executor: Any, stop: Callable[[], bool] = lambda: False) -> ReplayReport:
         """Play the selection (again and again with ``loop``) until done or ``stop()``."""
         names = [name for name, _ in self.selection.play]
@@ -207,13 +217,14 @@ class Player(Node):
 
 def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
            answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0, delay: float = 0.0,
-           peer_timeout: float = 30.0, log: Callable[[str], None] = print,
-           args: list[str] | None = None) -> ReplayReport:
+           peer_timeout: float = 30.0, wait_subscribers: bool = False,
+           log: Callable[[str], None] = print, args: list[str] | None = None) -> ReplayReport:
     """Initialise rclpy, play ``bag`` once (or in a loop), shut down; the report.
 
     Skipped topics are reported through ``log`` before playing. Raises BagError for a bag
     that cannot be read (missing, truncated, corrupt), ValueError for bad options, and
-    RuntimeError when ``wait_for`` peers do not appear within ``peer_timeout`` s. Ctrl-C ends
+    RuntimeError when ``wait_for`` peers (or with ``wait_subscribers`` a subscriber on every
+    played topic) do not appear within ``peer_timeout`` s. Ctrl-C ends
     the replay early (``report.interrupted``).
     """
     import rclpy
@@ -239,6 +250,11 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
             if missing:
                 raise RuntimeError(f'no {" and no ".join(missing)} after {peer_timeout:g} s '
                                    f'(is the node under test running on this ROS domain?)')
+            if wait_subscribers:
+                alone = node.wait_for_subscribers(executor, peer_timeout)
+                if alone:
+                    raise RuntimeError(f'no subscriber on {", ".join(alone)} after '
+                                       f'{peer_timeout:g} s')
             if delay > 0.0:
                 node._spin_until(executor, time.monotonic() + delay, lambda: False)
             return node.play(executor)

@@ -27,6 +27,8 @@ def main() -> int:
                         help='participant whose ack of each state is awaited (repeatable)')
     parser.add_argument('--points', type=int, default=20, help='sonar returns per ping')
     parser.add_argument('--wait-subscribers', type=float, default=10.0)
+    parser.add_argument('--subscribers', type=int, default=1,
+                        help='subscriptions every topic must have matched before the first step')
     parser.add_argument('--resend', type=float, default=0.5)
     parser.add_argument('--give-up', type=float, default=10.0,
                         help='lockstep: stop when no ack came for this many seconds')
@@ -66,9 +68,10 @@ def main() -> int:
 
     deadline = time.monotonic() + args.wait_subscribers
     while time.monotonic() < deadline and any(
-            p.get_subscription_count() == 0 for n, p in pubs.items()
+            p.get_subscription_count() < args.subscribers for n, p in pubs.items()
             if not (n == c.ACK.name and not args.lockstep)):
         rclpy.spin_once(node, timeout_sec=0.05)
+    time.sleep(0.3)  # the subscribers' side of discovery
     rng = np.random.default_rng(7)
     publish(c.STATUS.name, cv.status_msg('running', 0, 4, 0.0))
     t0 = time.perf_counter()
@@ -99,7 +102,8 @@ def main() -> int:
                     break
             else:
                 continue
-            print(json.dumps({'counts': counts, 'gave_up_at_step': i}), flush=True)
+            print(json.dumps({'counts': counts, 'gave_up_at_step': i,
+                              'acked_steps_per_s': i / (sent - t0)}), flush=True)
             return 3
         elif args.rate > 0.0:
             while time.perf_counter() < t0 + (i + 1) / args.rate:

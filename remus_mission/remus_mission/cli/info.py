@@ -1,7 +1,8 @@
 """``remus-sim info BAG.mcap``: topics, types, counts, duration and the scenario of a recorded run.
 
-A bag that is missing, not MCAP, truncated or corrupt is reported in one line saying what could
-still be read and how to recover it (``remus-sim bag recover``), with exit code 2.
+Every chunk is read once to check it (``--no-verify`` trusts the summary). A bag that is
+missing, not MCAP, truncated or corrupt is reported in one line saying what could still be read
+and how to recover it (``remus-sim bag recover``), with exit code 2.
 """
 from __future__ import annotations
 
@@ -12,10 +13,10 @@ from typing import Any
 
 import yaml
 
-from ..bag import BagError, BagInfo, bag_info, parse_offered_qos
+from ..bag import BagError, BagInfo, bag_info, iter_raw, parse_offered_qos
 from . import UsageError
 
-__all__ = ['HELP', 'add_arguments', 'format_info', 'info_document', 'main', 'scenario_summary']
+__all__ = ['HELP', 'add_arguments', 'checked_info', 'format_info', 'info_document', 'main', 'scenario_summary']
 
 HELP = 'show the topics, types, counts, duration and scenario of a bag'
 
@@ -25,6 +26,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--json', action='store_true', help='print one JSON object')
     parser.add_argument('--scenario', action='store_true',
                         help='print the scenario YAML stored in the bag, nothing else')
+    parser.add_argument('--no-verify', dest='verify', action='store_false',
+                        help='trust the summary: do not read every chunk to check it')
 
 
 def scenario_summary(text: str) -> dict[str, Any]:
@@ -110,11 +113,22 @@ def format_info(info: BagInfo) -> str:
     return '\n'.join(lines)
 
 
-def main(args: argparse.Namespace) -> int:
+def checked_info(path: Path, *, verify: bool = True) -> BagInfo:
+    """The bag's summary after reading every message once (``verify``: a chunk that fails its
+    CRC or does not decompress is found even when the summary is intact); UsageError saying
+    what could be read otherwise."""
     try:
-        info = bag_info(args.bag)
+        info = bag_info(path)
+        if verify:
+            for _ in iter_raw(path):
+                pass
     except BagError as exc:
         raise UsageError(str(exc)) from None
+    return info
+
+
+def main(args: argparse.Namespace) -> int:
+    info = checked_info(args.bag, verify=args.verify)
     if args.scenario:
         if not info.scenario:
             raise UsageError(f'{args.bag}: no scenario stored in the bag')

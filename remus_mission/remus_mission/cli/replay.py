@@ -23,6 +23,7 @@ from pathlib import Path
 from ..bag import BagError
 from ..replay import ReplayOptions, parse_remaps
 from . import UsageError
+from .info import checked_info
 
 __all__ = ['HELP', 'add_arguments', 'main']
 
@@ -53,7 +54,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--wait-timeout', type=float, default=5.0, metavar='S',
                         help='how long to wait for one answer (default 5 s)')
     parser.add_argument('--peer-timeout', type=float, default=30.0, metavar='S',
-                        help='with --wait-for: how long to wait for the node under test to appear')
+                        help='how long --wait-for / --wait-subscribers wait for peers (default 30 s)')
+    parser.add_argument('--wait-subscribers', action='store_true',
+                        help='start only once every played topic has a subscriber')
     parser.add_argument('--delay', type=float, default=0.0, metavar='S',
                         help='wait S seconds after creating the publishers (discovery)')
     parser.add_argument('--domain-id', type=int, default=None, metavar='N', help='ROS domain id')
@@ -77,13 +80,16 @@ def main(args: argparse.Namespace) -> int:
             raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
 
+    checked_info(args.bag)  # the whole file, before anything is published
+
     def log(line: str) -> None:
         print(f'remus-sim replay: {line}', file=sys.stderr)
 
     try:
         report = replay(args.bag, options, wait_for=args.wait_for, answer_to=args.answer_to,
                         wait_timeout=args.wait_timeout, delay=args.delay,
-                        peer_timeout=args.peer_timeout, log=log, args=['remus-sim-replay'])
+                        peer_timeout=args.peer_timeout, wait_subscribers=args.wait_subscribers,
+                        log=log, args=['remus-sim-replay'])
     except BagError as exc:
         raise UsageError(str(exc)) from None
     except ValueError as exc:

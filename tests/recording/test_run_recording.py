@@ -1,0 +1,259 @@
+"""``remus-sim run`` records every run; info, replay and recovery on what it wrote.
+
+The runs are the real node processes (remus-sim run, on a domain the launcher locks); the replay
+tests start their own processes on a domain this test holds.
+"""
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import time
+from collections import Counter, defaultdict
+from pathlib import Path
+
+import numpy as np
+import pytest
+from rclpy.serialization import deserialize_message
+from sensor_msgs.msg import JointState
+
+import remus_msgs_py.contract as c
+from remus_mission.bag import BagWriter, bag_info, iter_raw
+from remus_mission.bag.metadata import remus_version
+from remus_mission.results import read_csv
+
+from .checks import decode_with_mcap_ros2, decode_with_rosbags, ledger, stamp_ns
+from .conftest import BIN, DATA, recorder, sim, start, stop
+
+SCENARIO = DATA / 'short_avoid.yaml'
+DT = 0.0625
+PER_STEP = (c.CLOCK.name, c.STATE_NED.name, c.STATE.name, c.POSE.name, c.POINTS.name,
+            c.SCAN.name, c.DEBUG.name, c.RUDDER.name)
+RUDDER_INPUTS = (c.CLOCK.name, c.STATE_NED.name, c.POINTS.name, c.PATH.name)
+
+
+def run(tmp: Path, name: str, *extra: str) -> Path:
+    run_dir = tmp / name
+    proc = sim('run', str(SCENARIO), '--json', '--run-dir', str(run_dir), *extra)
+    assert proc.returncode == 0, proc.stderr
+    return run_dir
+
+
+@pytest.fixture(scope='module')
+def lockstep_run(tmp_path_factory) -> Path:
+    return run(tmp_path_factory.mktemp('runs'), 'lockstep')
+
+
+@pytest.fixture(scope='module')
+def realtime_run(tmp_path_factory) -> Path:
+    tmp = tmp_path_factory.mktemp('runs')
+    run(tmp, 'realtime', '--mode', 'realtime', '--rate', '20', '--record', str(tmp / 'rt.mcap'))
+    return tmp
+
+
+def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object]]:
+    """Every state of the run has every per-step message, every writer's sequence numbers run
+    1..n without a gap, both independent readers decode every message."""
+    states = json.loads((run_dir / 'mission.json').read_text())['states']
+    expected = {c.stamp_ns(i * DT) for i in range(states)}
+    decoded = decode_with_mcap_ros2(bag)
+    stamps: dict[str, set[int]] = defaultdict(set)
+    for topic, log_ns, publish_ns, msg in decoded:
+        if topic in PER_STEP:
+            stamps[topic].add(stamp_ns(msg))
+            assert publish_ns == stamp_ns(msg), topic
+    published = stamps[c.STATE_NED.name]  # realtime: a few states past the end, until stopped
+    assert published == {c.stamp_ns(i * DT) for i in range(len(published))} >= expected
+    for topic in PER_STEP:
+        assert expected <= stamps[topic] <= published, topic
+    for topic in (c.CLOCK.name, c.STATE.name, c.POSE.name):
+        assert stamps[topic] == published, topic
+    for stream, counts in ledger(bag).items():
+        assert counts['first_seq'] == 1 and counts['missing'] == 0, stream
+        assert counts['count'] >= counts['last_seq'], stream  # >: a transient-local re-delivery
+    assert decode_with_rosbags(bag) == Counter(t for t, *_ in decoded)
+    assert Counter(t for t, *_ in decoded) == {t.name: t.message_count
+                                               for t in bag_info(bag).topics if t.message_count}
+    return decoded
+
+
+def test_a_lockstep_run_is_recorded_completely_with_sim_times_and_its_scenario(lockstep_run):
+    bag = lockstep_run / 'run.mcap'
+    decoded = check_complete(bag, lockstep_run)
+    for topic, log_ns, publish_ns, msg in decoded:
+        if topic in PER_STEP:  # the recorder holds every message of step i before acking it
+            assert log_ns == publish_ns, topic
+    info = bag_info(bag)
+    assert info.scenario == (lockstep_run / 'scenario.yaml').read_text()
+    assert info.remus_metadata['version'] == remus_version()
+    rudder = {stamp_ns(m): m.position[0] for t, _, _, m in decoded if t == c.RUDDER.name}
+    csv = read_csv(lockstep_run / 'trajectory.csv')
+    np.testing.assert_array_equal([rudder[c.stamp_ns(t)] for t in csv['t']], csv['rudder'])
+    summary = json.loads((lockstep_run / 'summary.json').read_text())
+    assert summary['run']['exit_codes']['recorder'] == 0
+
+
+def test_a_realtime_run_at_20x_is_recorded_completely(realtime_run):
+    run_dir = realtime_run / 'realtime'
+    assert not (run_dir / 'run.mcap').exists()
+    check_complete(realtime_run / 'rt.mcap', run_dir)
+
+
+def test_no_record_starts_no_recorder_and_an_existing_bag_is_not_overwritten(tmp_path,
+                                                                             lockstep_run):
+    run_dir = run(tmp_path, 'plain', '--no-record')
+    assert not (run_dir / 'run.mcap').exists() and not (run_dir / 'recorder.log').exists()
+    assert 'recorder' not in json.loads((run_dir / 'summary.json').read_text())['run']['exit_codes']
+    existing = lockstep_run / 'run.mcap'
+    before = existing.read_bytes()
+    proc = sim('run', str(SCENARIO), '--run-dir', str(tmp_path / 'again'), '--record', str(existing))
+    assert proc.returncode == 2 and 'exists (use --force' in proc.stderr
+    assert existing.read_bytes() == before
+
+
+def test_info_prints_topics_types_counts_duration_and_the_scenario(lockstep_run):
+    bag = lockstep_run / 'run.mcap'
+    info = bag_info(bag)
+    proc = sim('info', str(bag))
+    assert proc.returncode == 0, proc.stderr
+    assert 'scenario:  short_avoid (corrected mode)' in proc.stdout
+    assert f'duration:  {info.duration_ns / 1e9:.4f} s' in proc.stdout
+    assert f'remus-sim {remus_version()}' in proc.stdout
+    for t in info.topics:
+        assert any(t.name in line and t.type_name in line and f' {t.message_count} ' in line
+                   for line in proc.stdout.splitlines()), t.name
+    doc = json.loads(sim('info', str(bag), '--json').stdout)
+    assert {t['name']: t['count'] for t in doc['topics']} == {
+        t.name: t.message_count for t in info.topics}
+    assert doc['scenario']['name'] == 'short_avoid' and doc['lost'] == 0
+    assert sim('info', str(bag), '--scenario').stdout == (lockstep_run / 'scenario.yaml').read_text()
+
+
+def rudders(bag: Path) -> dict[int, float]:
+    """Rudder command per answered stamp (a repeated answer must repeat the value)."""
+    out: dict[int, float] = {}
+    for m in iter_raw(bag, [c.RUDDER.name]):
+        msg = deserialize_message(m.data, JointState)
+        ns = stamp_ns(msg)
+        assert out.setdefault(ns, msg.position[0]) == msg.position[0]
+        out[ns] = msg.position[0]
+    return out
+
+
+def replay_into_autopilot(bag: Path, run_dir: Path, out: Path, domain: int,
+                          *autopilot_args: str) -> dict[int, float]:
+    ap = start([str(BIN / 'remus-autopilot'), '--ros-args', '--params-file',
+                str(run_dir / 'autopilot.params.yaml'), *autopilot_args], domain)
+    rec = recorder(out, domain, f'topics:={json.dumps([c.RUDDER.name])}')
+    try:
+        proc = sim('replay', str(bag), '--topics', *RUDDER_INPUTS, '--wait-for', c.RUDDER.name,
+                   '--rate', '0', domain=domain, timeout=120)
+        assert proc.returncode == 0, proc.stderr
+    finally:
+        rec_rc, _, rec_err = stop(rec)
+        stop(ap)
+    assert rec_rc == 0, rec_err
+    return rudders(out)
+
+
+def test_replaying_state_and_sonar_into_a_fresh_autopilot_reproduces_the_rudder_exactly(
+        tmp_path, lockstep_run, domain):
+    bag = lockstep_run / 'run.mcap'
+    recorded = rudders(bag)
+    same = replay_into_autopilot(bag, lockstep_run, tmp_path / 'same.mcap', domain)
+    assert same == recorded  # every stamp, every double, bit for bit
+    changed = replay_into_autopilot(bag, lockstep_run, tmp_path / 'changed.mcap', domain,
+                                    '-p', 'autopilot.guidance.look_ahead:=12.0')
+    assert changed.keys() == recorded.keys() and changed != recorded  # a regression shows
+
+
+def test_replay_paces_by_rate_skips_the_offset_remaps_drives_clock_and_loops(tmp_path,
+                                                                             lockstep_run, domain):
+    bag = lockstep_run / 'run.mcap'
+    out = tmp_path / 'replayed.mcap'
+    rec = recorder(out, domain, 'topics:=["/clock"]', 'regex:=/replayed/.*')
+    t0 = time.monotonic()
+    proc = sim('replay', str(bag), '--topics', c.STATE_NED.name, '--remap',
+               f'{c.STATE_NED.name}:=/replayed/ned', '--rate', '4', '--start-offset', '5',
+               '--wait-subscribers', '--delay', '0.5', domain=domain)
+    wall = time.monotonic() - t0
+    rc, _, err = stop(rec)
+    assert proc.returncode == 0 and rc == 0, proc.stderr + err
+    states = [m for m in iter_raw(bag, [c.STATE_NED.name])]
+    kept = {m.publish_time_ns for m in states if m.log_time_ns >= 5_000_000_000}
+    got = list(iter_raw(out))
+    ned = [m for m in got if m.topic == '/replayed/ned']
+    assert {m.publish_time_ns for m in ned} == kept
+    clocks = {m.log_time_ns for m in got if m.topic == c.CLOCK.name}
+    assert clocks == kept  # one /clock per step, from the bag's log times
+    span = (max(kept) - min(kept)) / 1e9 / 4
+    assert span + 0.5 <= wall < span + 20.0, (wall, span)  # paced, not as fast as possible
+
+    looping = start([str(BIN / 'remus-sim'), 'replay', str(bag), '--topics', c.STATE_NED.name,
+                     '--rate', '0', '--loop'], domain)
+    time.sleep(4.0)
+    rc, _, err = stop(looping)
+    assert rc == 130 and 'passes' in err, err
+
+
+def test_a_bag_of_foreign_topics_plays_what_it_can_and_says_what_it_skipped(tmp_path, domain):
+    bag = tmp_path / 'foreign.mcap'
+    with BagWriter(bag) as w:
+        w.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+        w.add_topic('/vendor/blob', 'vendor_msgs/msg/Blob', definition='uint8[] data',
+                    type_hash='')
+        w.add_channel('/vendor/json', schema_name='', schema_encoding='', schema_data=b'',
+                      message_encoding='json', metadata={})
+        for i in range(20):
+            ns = i * 100_000_000
+            w.write('/clock', b'\x00\x01\x00\x00' + int(0).to_bytes(4, 'little')
+                    + ns.to_bytes(4, 'little'), ns)
+            w.write('/vendor/blob', b'\x00\x01\x00\x00\x01\x00\x00\x00\x07', ns)
+            w.write('/vendor/json', b'{"a": 1}', ns)
+    out = tmp_path / 'got.mcap'
+    rec = recorder(out, domain, 'topics:=["/clock"]')
+    proc = sim('replay', str(bag), '--rate', '10', '--wait-subscribers', domain=domain)
+    rc, _, err = stop(rec)
+    assert proc.returncode == 0, proc.stderr
+    assert 'skipped /vendor/blob: type vendor_msgs/msg/Blob cannot be published' in proc.stderr
+    assert "skipped /vendor/json: message encoding 'json'" in proc.stderr
+    assert {t.name: t.message_count for t in bag_info(out).topics} == {'/clock': 20}
+
+
+@pytest.fixture(scope='module')
+def damaged(tmp_path_factory, lockstep_run) -> dict[str, Path]:
+    tmp = tmp_path_factory.mktemp('damaged')
+    data = (lockstep_run / 'run.mcap').read_bytes()
+    truncated, corrupt = tmp / 'truncated.mcap', tmp / 'corrupt.mcap'
+    truncated.write_bytes(data[:len(data) * 2 // 3])
+    info = bag_info(lockstep_run / 'run.mcap')
+    assert info.chunk_count >= 4
+    middle = bytearray(data)
+    with open(lockstep_run / 'run.mcap', 'rb') as f:  # flip bytes inside the second chunk
+        from mcap.reader import make_reader
+        summary = make_reader(f).get_summary()
+        second = sorted(summary.chunk_indexes, key=lambda i: i.chunk_start_offset)[1]
+    at = second.chunk_start_offset + second.chunk_length // 2
+    middle[at:at + 8] = bytes(b ^ 0xFF for b in middle[at:at + 8])
+    corrupt.write_bytes(bytes(middle))
+    return {'missing': tmp / 'missing.mcap', 'truncated': truncated, 'corrupt': corrupt}
+
+
+@pytest.mark.parametrize('kind, says', [
+    ('missing', 'No such file'), ('truncated', 'Readable: '), ('corrupt', 'bag recover')])
+@pytest.mark.parametrize('command', ['info', 'replay'])
+def test_a_missing_truncated_or_corrupt_bag_is_one_clear_error(damaged, command, kind, says):
+    proc = sim(command, str(damaged[kind]))
+    assert proc.returncode == 2, proc.stdout + proc.stderr
+    (line,) = proc.stderr.strip().splitlines()
+    assert line.startswith(f'remus-sim {command}: error: {damaged[kind]}') and says in line
+
+
+def test_bag_recover_salvages_the_truncated_run(tmp_path, damaged, lockstep_run):
+    out = tmp_path / 'fixed.mcap'
+    proc = sim('bag', 'recover', str(damaged['truncated']), str(out))
+    assert proc.returncode == 0, proc.stderr
+    fixed = bag_info(out)
+    assert fixed.complete and 0 < fixed.message_count < bag_info(lockstep_run / 'run.mcap').message_count
+    assert fixed.scenario == (lockstep_run / 'scenario.yaml').read_text()
+    assert sim('bag', 'recover', str(damaged['truncated']), str(out)).returncode == 2  # no --force
