@@ -136,3 +136,21 @@ def test_a_starved_passive_recorder_reports_the_loss_and_exits_4(tmp_path, domai
     assert sum(s['missing'] for s in ledger(bag).values()) > 0
     proc = sim('info', str(bag))
     assert proc.returncode == 0 and 'lost:      0' not in proc.stdout
+
+
+def test_remus_sim_record_records_a_live_graph_until_ctrl_c(tmp_path, domain):
+    bag = tmp_path / 'cli.mcap'
+    scenario = tmp_path / 's.yaml'
+    scenario.write_text('name: by_hand\n')
+    rec = start([str(BIN / 'remus-sim'), 'record', str(bag), '--regex', '/remus/state.*',
+                 '--scenario', str(scenario)], domain)
+    report = fake_suite(domain, '--steps', '50', '--rate', '100', '--wait-subscribers', '3')
+    rc, _, err = stop(rec)
+    assert rc == 0, err
+    info = bag_info(bag)
+    assert {t.name: t.message_count for t in info.topics} == {
+        c.STATE.name: 50, c.STATE_NED.name: 50}
+    assert info.scenario == 'name: by_hand\n'
+    assert report['counts'][c.STATE.name] == 50
+    proc = sim('record', str(bag), domain=domain)
+    assert proc.returncode == 2 and 'exists (use --force' in proc.stderr
