@@ -169,14 +169,28 @@ def one_rate(kind: str, bag: Path, rate: float, seconds: float, domain: int, tmp
             'mb_per_s': sent['bytes_per_step'] * sent['counts']['/clock'] / sent['elapsed'] / 1e6}
 
 
+def cost_per_message(results: list[dict]) -> float | None:
+    """CPU seconds per message: the slope of receiver CPU time over messages across the
+    zero-loss runs (the intercept is start-up, discovery and the drain)."""
+    ok = [r for r in results if r['ok']]
+    if len(ok) < 2:
+        return None
+    xs = [r['msgs'] for r in ok]
+    ys = [r['cpu'] for r in ok]
+    mx, my = sum(xs) / len(xs), sum(ys) / len(ys)
+    den = sum((x - mx) ** 2 for x in xs)
+    return sum((x - mx) * (y - my) for x, y in zip(xs, ys)) / den if den else None
+
+
 def sweep(kind: str, bag: Path, rates: list[float], seconds: float, domain: int,
-          tmp: Path) -> dict | None:
+          tmp: Path, runs: list[dict]) -> dict | None:
     """The highest zero-loss rate (rates go up until two losses in a row); every result
     also carries the receiver's CPU seconds, so the CPU cost per message is known."""
     best = None
     losses = 0
     for rate in rates:
         r = one_rate(kind, bag, rate, seconds, domain, tmp)
+        runs.append(r)
         bound = r['achieved'] < 0.95 * rate
         print(f'  {kind:8s} {rate:7.0f} steps/s asked, {r["achieved"]:7.0f} achieved: '
               f'{r["received"]}/{r["msgs"]} msgs, {r["missing"]} missing, receiver CPU '
@@ -249,7 +263,8 @@ def main() -> int:
         mix = step_mix(bag)
         print(f'per-step mix: {len(mix)} messages, {sum(len(d) for *_, d in mix)} bytes')
         rates = [float(r) for r in args.rates.split(',')]
-        results = {k: sweep(k, bag, rates, args.seconds, lock.domain_id, tmp)
+        runs: dict[str, list[dict]] = {'receive': [], 'record': []}
+        results = {k: sweep(k, bag, rates, args.seconds, lock.domain_id, tmp, runs[k])
                    for k in ('receive', 'record')}
         for kind, r in results.items():
             if r is None:
@@ -260,10 +275,12 @@ def main() -> int:
         if results['receive'] and results['record']:
             rec, rcv = results['record'], results['receive']
             print(f'ratio record / receive (zero-loss rate): {rec["msgs_per_s"] / rcv["msgs_per_s"]:.2f}')
-            cost = {k: r['cpu'] / r['msgs'] for k, r in results.items() if r}
-            print(f'CPU per message at those rates: receive {cost["receive"] * 1e6:.1f} us, record '
-                  f'{cost["record"] * 1e6:.1f} us; one core would take {1 / cost["receive"]:.0f} '
-                  f'and {1 / cost["record"]:.0f} msgs/s (ratio {cost["receive"] / cost["record"]:.2f})')
+        cost = {k: cost_per_message(v) for k, v in runs.items()}
+        if cost['receive'] and cost['record']:
+            print(f'CPU per message (slope over the zero-loss runs): receive '
+                  f'{cost["receive"] * 1e6:.1f} us, record {cost["record"] * 1e6:.1f} us; a busy '
+                  f'core would take {1 / cost["receive"]:.0f} and {1 / cost["record"]:.0f} msgs/s '
+                  f'(ratio {cost["receive"] / cost["record"]:.2f})')
         if not args.no_suite:
             suite(tmp)
     lock.release()

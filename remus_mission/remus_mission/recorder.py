@@ -53,8 +53,10 @@ class LockstepParams:
     never publishes one of them cannot stall the run. Only recorded topics are awaited.
 
     The recorder creates its ack publisher (which the dynamics counts before its first step)
-    only once every awaited topic has a publisher its subscription has matched (or after
-    ``timeout``), so the first state cannot be published before the recorder can receive it.
+    only once every awaited topic has a publisher its subscription has matched, so the first
+    state cannot be published before the recorder can receive it; topics still without a
+    publisher after ``join_timeout`` [s] (a foreign autopilot without the debug topic, a sonar
+    driver on other topics) are not awaited.
     ``acknowledge`` False keeps only that presence (``remus-sim run --mode realtime``: the
     dynamics waits for the recorder to be present, then never for its acks).
     """
@@ -67,11 +69,13 @@ class LockstepParams:
     per_ping: tuple[str, ...] = (c.POINTS.name, c.SCAN.name)
     ping_period: float = -1.0
     timeout: float = 5.0
+    join_timeout: float = 3.0
     acknowledge: bool = True
 
     def __post_init__(self) -> None:
-        if self.timeout <= 0.0:
-            raise ValueError(f'lockstep.timeout must be > 0 s, got {self.timeout}')
+        if self.timeout <= 0.0 or self.join_timeout <= 0.0:
+            raise ValueError(f'lockstep.timeout and lockstep.join_timeout must be > 0 s, got '
+                             f'{self.timeout}, {self.join_timeout}')
         if self.name and self.name in self.peers:
             raise ValueError(f'lockstep.peers must not contain the recorder itself ({self.name!r})')
 

@@ -305,11 +305,14 @@ class Recorder(Node):
                    if f.topic in self._join and f.sub.get_publisher_count() < 1]
         if missing:
             self._matched_at = None
-            if now - self._started < self.params.lockstep.timeout:
+            if now - self._started < self.params.lockstep.join_timeout:
                 return
             self.get_logger().warning(
                 f'joining the lockstep without publishers on {", ".join(sorted(missing))} after '
-                f'{self.params.lockstep.timeout} s')
+                f'{self.params.lockstep.join_timeout} s; not waiting for them')
+            if self._plan is not None:  # e.g. a foreign autopilot without the debug topic
+                self._plan = self._plan.without(missing)
+            self._dropped |= set(missing)
         elif self._matched_at is None:
             self._matched_at = now
             return
