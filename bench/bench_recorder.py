@@ -68,14 +68,14 @@ def publisher(bag: Path, rate: float, seconds: float, subscribers: int) -> int:
     import rclpy
     from rclpy.node import Node
 
-    from remus_mission.recorder_node import _message_class
+    from remus_mission.recorder_node import message_class
     from remus_msgs_py import contract as c
     from remus_msgs_py.qos import topic_profile
 
     mix = step_mix(bag)
     rclpy.init()
     node = Node('bench_publisher')
-    pubs = {t: node.create_publisher(_message_class(ty), t, topic_profile(c.topic_by_name(t)))
+    pubs = {t: node.create_publisher(message_class(ty), t, topic_profile(c.topic_by_name(t)))
             for t, ty, _ in mix}
     end = time.monotonic() + 20.0
     while any(p.get_subscription_count() < subscribers for p in pubs.values()):

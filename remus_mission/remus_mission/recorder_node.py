@@ -50,7 +50,7 @@ from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, Step
                        offered_from_spec,
                        read_array_t, read_frame_id, read_stamp, stamp_rule)
 
-__all__ = ['Recorder', 'StopFlag', 'main', 'offered_qos']
+__all__ = ['Recorder', 'StopFlag', 'main', 'message_class', 'offered_qos']
 
 NODE_NAME = 'remus_recorder'
 SUMMARY_RECORD = 'remus_recorder'
@@ -109,7 +109,7 @@ def offered_qos(qos: QoSProfile) -> OfferedQos:
         avoid_ros_namespace_conventions=bool(qos.avoid_ros_namespace_conventions))
 
 
-def _message_class(type_name: str) -> Any:
+def message_class(type_name: str) -> Any:
     """The Python class of ``pkg/msg/Type``; ImportError/AttributeError if not installed."""
     package, _, name = type_name.split('/')
     return getattr(importlib.import_module(f'{package}.msg'), name)
@@ -189,7 +189,7 @@ class Recorder(Node):
 
     def _subscribe(self, name: str, type_name: str, qos: QoSProfile, recorded: bool) -> None:
         try:
-            msg_type = _message_class(type_name)
+            msg_type = message_class(type_name)
             definition = message_definition(type_name)
         except (ImportError, AttributeError, ValueError, BagError) as exc:
             self.get_logger().warning(f'{name}: cannot record type {type_name} ({exc}); skipped')

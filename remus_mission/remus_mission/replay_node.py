@@ -25,10 +25,10 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 import remus_msgs_py.contract as c
 from remus_msgs_py.qos import topic_profile
 
-from .bag import BagInfo, OfferedQos, bag_info, iter_raw, message_definition, parse_offered_qos
-from .bag import playback_qos
+from .bag import BagError, BagInfo, OfferedQos, bag_info, iter_raw, message_definition
+from .bag import parse_offered_qos, playback_qos
 from .recorder import read_stamp, stamp_rule
-from .recorder_node import _message_class
+from .recorder_node import message_class
 from .replay import ReplayOptions, Step, is_latched, plan_steps, select_topics
 
 __all__ = ['Player', 'ReplayReport', 'playable_types', 'replay']
@@ -55,7 +55,7 @@ def playable_types(types: Iterable[str]) -> set[str]:
     ok = set()
     for type_name in types:
         try:
-            _message_class(type_name)
+            message_class(type_name)
         except (ImportError, AttributeError, ValueError):
             continue
         ok.add(type_name)
@@ -92,7 +92,7 @@ class Player(Node):
             if qos.durability == 'transient_local':
                 self.latched.add(name)
             out = self.remap.get(name, name)
-            self.pubs[name] = self.create_publisher(_message_class(type_name), out, _qos(qos))
+            self.pubs[name] = self.create_publisher(message_class(type_name), out, _qos(qos))
             self.report.published[out] = 0
         self.clock_pub = None
         if options.clock and c.CLOCK.name not in self.pubs:
@@ -112,14 +112,14 @@ class Player(Node):
             self._answer_type = self._type_of(wait_for)
             definition = message_definition(self._answer_type)
             self._answer_rule = stamp_rule(wait_for, self._answer_type, definition)
-            self.create_subscription(_message_class(self._answer_type), wait_for, self._on_answer,
+            self.create_subscription(message_class(self._answer_type), wait_for, self._on_answer,
                                      QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
                                                 reliability=ReliabilityPolicy.RELIABLE), raw=True)
 
     def _type_of(self, topic: str) -> str:
         try:
             return self.info.topic(topic).type_name
-        except Exception:
+        except BagError:  # not recorded: the contract says what it carries
             return c.topic_by_name(topic).type
 
     def _on_answer(self, data: bytes) -> None:
@@ -230,8 +230,7 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
-    info = bag_info(bag)  # check the file before starting ROS
-    del info
+    bag_info(bag)  # check the file before starting ROS
     rclpy.init(args=args)
     node = None
     try:

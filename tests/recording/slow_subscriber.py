@@ -18,7 +18,7 @@ def main() -> int:
     from rclpy.signals import SignalHandlerOptions
 
     from remus_msgs_py import contract as c
-    from remus_mission.recorder_node import _message_class
+    from remus_mission.recorder_node import message_class
 
     stop = []
     for sig in (signal.SIGINT, signal.SIGTERM):
@@ -36,7 +36,7 @@ def main() -> int:
     for t in c.TOPICS:
         qos = QoSProfile(depth=depth, durability=DurabilityPolicy.TRANSIENT_LOCAL
                          if t.qos.durability == 'transient_local' else DurabilityPolicy.VOLATILE)
-        node.create_subscription(_message_class(t.type), t.name, make(t.name), qos, raw=True)
+        node.create_subscription(message_class(t.type), t.name, make(t.name), qos, raw=True)
     while not stop:
         rclpy.spin_once(node, timeout_sec=0.1)
     print(json.dumps(counts), flush=True)
