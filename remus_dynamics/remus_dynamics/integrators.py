@@ -101,18 +101,27 @@ class _ExactStepper:
         self.half = _discretise(m, 0.5 * h)
 
     def __call__(self, x: VehicleState, memory: Any, delta: float) -> tuple[VehicleState, Any]:
+        """One step; ``memory`` caches the kinematics at the end of the previous step.
+
+        The cache is keyed on (psi, v), so it is used only for the state it was computed at
+        and a run gives the same numbers with or without it.
+        """
         m, h, cur = self.m, self.h, self.current
         north, east, psi, v, r = x
+        if memory is not None and memory[0] == psi and memory[1] == v:
+            n0, e0 = memory[2], memory[3]
+        else:
+            n0, e0 = kinematics(psi, v, m, cur)
         for _ in range(self.substeps):
             v_h, r_h, psi_h = _apply(self.half, v, r, psi, delta)
             v_1, r_1, psi_1 = _apply(self.full, v, r, psi, delta)
-            n0, e0 = kinematics(psi, v, m, cur)
             nh, eh = kinematics(psi_h, v_h, m, cur)
             n1, e1 = kinematics(psi_1, v_1, m, cur)
             north += h / 6.0 * (n0 + 4.0 * nh + n1)
             east += h / 6.0 * (e0 + 4.0 * eh + e1)
             v, r, psi = v_1, r_1, psi_1
-        return VehicleState(north, east, psi, v, r), None
+            n0, e0 = n1, e1
+        return VehicleState(north, east, psi, v, r), (psi, v, n0, e0)
 
 
 def _discretise(m: LinearSteering, h: float) -> tuple[float, ...]:
