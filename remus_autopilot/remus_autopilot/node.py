@@ -29,7 +29,7 @@ from remus_msgs_py.convert import (ConvertError, contacts_from_cdr, contacts_fro
                                    ns_of, rudder_cdr, state_from_ned_cdr, state_from_odometry,
                                    waypoints_from_path)
 from remus_msgs_py.lockstep import ping_due
-from remus_msgs_py.nodes import NodeExit, spin_node
+from remus_msgs_py.nodes import BadMessages, NodeExit, spin_node
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -95,7 +95,7 @@ class AutopilotNode(Node):
         self.answered_ns = -1
         self.answer_msgs: tuple[bytes, bytes] | None = None
         self.psi_prev: float | None = None
-        self.bad_messages = 0
+        self.bad = BadMessages(self.get_logger())
         self.get_logger().info(f"{opts['mode']}, contacts from {self.contacts_sub.topic_name}, "
                                f'state from {self.state_input}, ping period {self.ping_period} s')
 
@@ -105,7 +105,7 @@ class AutopilotNode(Node):
         try:
             start, waypoints = waypoints_from_path(msg)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         radii = self.watch_radius if len(self.watch_radius) == len(waypoints) else None
         if self.watch_radius and radii is None:
@@ -120,7 +120,7 @@ class AutopilotNode(Node):
         try:
             t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         self.on_state(t, c.stamp_ns(t), VehicleState(*x))
 
@@ -144,7 +144,7 @@ class AutopilotNode(Node):
         try:
             self.on_contacts(*contacts_from_cdr(data))
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
 
     def on_scan(self, msg: LaserScan) -> None:
         self.on_contacts(ns_of(msg.header.stamp), *contacts_from_laserscan(msg))
@@ -198,11 +198,6 @@ class AutopilotNode(Node):
                                   '(is remus-mission running?)')
             raise NodeExit(3, f'no sonar contacts on {self.contacts_sub.topic_name} for the state at '
                               f't={t} s after {waited:.1f} s (is remus-sonar or the sonar driver running?)')
-
-    def _bad(self, exc: Exception) -> None:
-        self.bad_messages += 1
-        if self.bad_messages <= 5:
-            self.get_logger().warning(f'dropped a bad message: {exc}')
 
 
 def main(args: list[str] | None = None) -> None:

@@ -26,7 +26,7 @@ from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
                                    rudder_from_cdr, state_ned_cdr, status_from_msg)
 from remus_msgs_py.lockstep import RUDDER_ANSWER, Await
-from remus_msgs_py.nodes import NodeExit, spin_node
+from remus_msgs_py.nodes import BadMessages, NodeExit, spin_node
 from remus_msgs_py.params import build, to_mapping
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -139,7 +139,7 @@ class DynamicsNode(Node):
         self.last_rudder_at = now
         self.next_tick = now
         self.ticked = False
-        self.bad_messages = 0
+        self.bad = BadMessages(self.get_logger())
         self.get_logger().info(
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
             + (f', ack participants {sorted(self.participants)}' if self.participants else '')
@@ -181,7 +181,7 @@ class DynamicsNode(Node):
         try:
             ns, delta = rudder_from_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         if self.p.mode == 'realtime':
             if ns >= self.delta_ns:
@@ -198,7 +198,7 @@ class DynamicsNode(Node):
         try:
             ns, name = ack_from_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         self.awaiting = self.awaiting.with_ack(ns, name)
         self.advance_if_answered()
@@ -304,11 +304,6 @@ class DynamicsNode(Node):
             parts.append(f'no ack on {self.ack_sub.topic_name} from {", ".join(acks)}')
         return (f'lockstep stalled at t={self.t()} s (step {self.step}) for {waited:.1f} s: '
                 + '; '.join(parts))
-
-    def _bad(self, exc: Exception) -> None:
-        self.bad_messages += 1
-        if self.bad_messages <= 5:
-            self.get_logger().warning(f'dropped a bad message: {exc}')
 
 
 def main(args: list[str] | None = None) -> None:

@@ -31,7 +31,7 @@ from remus_autopilot.guidance import line_of_sight, make_track, waypoint_reached
 from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, ack_cdr, debug_from_cdr, obstacle_markers, path_msg,
                                    rudder_from_cdr, state_from_ned_cdr, status_msg)
-from remus_msgs_py.nodes import spin_node
+from remus_msgs_py.nodes import BadMessages, spin_node
 from remus_msgs_py.params import ConfigError
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -116,7 +116,7 @@ class MissionNode(Node):
         self.t = 0.0
         self.next_progress = 0.0
         self.wall0 = time.monotonic()
-        self.bad_messages = 0
+        self.bad = BadMessages(self.get_logger())
         self.warned_unmatched = False
         self.publish_status('waiting')
         self.get_logger().info(f'scenario {self.s.name} ({self.s.mode} mode): {len(wps)} waypoints, '
@@ -132,7 +132,7 @@ class MissionNode(Node):
         try:
             t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         ns = c.stamp_ns(t)
         if ns <= self.last_ns:
@@ -184,7 +184,7 @@ class MissionNode(Node):
         try:
             ns, delta = rudder_from_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         self.rudders[ns] = delta  # may arrive before its state: different writers, no ordering
 
@@ -192,7 +192,7 @@ class MissionNode(Node):
         try:
             d = debug_from_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         self.nearest = d['nearest_contact']
         ns = c.stamp_ns(d['t'])
@@ -250,11 +250,6 @@ class MissionNode(Node):
 
     def poll_timeout(self) -> float:
         return 0.1
-
-    def _bad(self, exc: Exception) -> None:
-        self.bad_messages += 1
-        if self.bad_messages <= 5:
-            self.get_logger().warning(f'dropped a bad message: {exc}')
 
 
 def main(args: list[str] | None = None) -> None:

@@ -9,7 +9,23 @@ from __future__ import annotations
 import sys
 from typing import Any, Callable, Sequence
 
-__all__ = ['NodeExit', 'spin_node']
+__all__ = ['BadMessages', 'NodeExit', 'spin_node']
+
+
+class BadMessages:
+    """Counts malformed messages a node dropped; logs the first ``shown`` of them.
+
+    A node never dies on one bad message: it calls :meth:`drop` and goes on.
+    """
+
+    def __init__(self, logger: Any, shown: int = 5) -> None:
+        self.logger, self.shown, self.count = logger, shown, 0
+
+    def drop(self, exc: Exception) -> None:
+        """Count ``exc``'s message as dropped and warn while fewer than ``shown`` were."""
+        self.count += 1
+        if self.count <= self.shown:
+            self.logger.warning(f'dropped a bad message: {exc}')
 
 
 class NodeExit(Exception):

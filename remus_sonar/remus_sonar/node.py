@@ -19,7 +19,7 @@ from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, laserscan_cdr, pointcloud_cdr, state_from_ned_cdr,
                                    state_from_odometry)
 from remus_msgs_py.lockstep import ping_due
-from remus_msgs_py.nodes import spin_node
+from remus_msgs_py.nodes import BadMessages, spin_node
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -64,7 +64,7 @@ class SonarNode(Node):
         self.next_ping: float | None = None
         self.psi_prev: float | None = None
         self.last: tuple[int, bytes, bytes | None] | None = None
-        self.bad_messages = 0
+        self.bad = BadMessages(self.get_logger())
         self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '
                                f'field of view {params.field_of_view_deg} deg, ping period '
                                f'{params.ping_period} s, state from {self.state_input}')
@@ -73,7 +73,7 @@ class SonarNode(Node):
         try:
             t, x = state_from_ned_cdr(data)
         except ConvertError as exc:
-            self._bad(exc)
+            self.bad.drop(exc)
             return
         self.answer(t, c.stamp_ns(t), x[0], x[1], x[2])
 
@@ -102,11 +102,6 @@ class SonarNode(Node):
                                            half_fov=self.half_fov, increment=self.increment)
             self.scan_pub.publish(scan)
         self.last = (ns, points, scan)
-
-    def _bad(self, exc: Exception) -> None:
-        self.bad_messages += 1
-        if self.bad_messages <= 5:
-            self.get_logger().warning(f'dropped a bad message: {exc}')
 
 
 def main(args: list[str] | None = None) -> None:
