@@ -260,6 +260,11 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
         except (KeyboardInterrupt, ExternalShutdownException):
             node.report.interrupted = True
             return node.report
+        except RuntimeError:
+            if rclpy.ok():
+                raise
+            node.report.interrupted = True  # a publish that raced Ctrl-C's shutdown
+            return node.report
     finally:
         if node is not None:
             node.destroy_node()

@@ -39,6 +39,9 @@ class NodeExit(Exception):
 def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
     """``rclpy.init``; build the node; spin; clean exit on Ctrl-C/external shutdown; exit code.
 
+    An error raised by rclpy *after* the context was shut down (a publish racing Ctrl-C) counts
+    as the clean exit it is.
+
     A :class:`NodeExit` ends the spin, is logged by the node's logger and becomes the exit code;
     a bad parameter (ValueError while the node is built) is one line on stderr and exit code 2.
     """
@@ -61,6 +64,12 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
                 poll()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
+    except RuntimeError:
+        # Ctrl-C shuts the context down from the signal handler, possibly between a callback's
+        # start and its publish(); that publish then raises RCLError ("context is invalid").
+        # After a shutdown that is the ordinary way to stop, not a failure.
+        if rclpy.ok():
+            raise
     except NodeExit as exc:
         code = exc.code
         if node is not None:

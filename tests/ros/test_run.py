@@ -16,6 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from remus_mission.launch.procs import tail
 from remus_mission.results import read_csv
 from remus_mission.runner import COLUMNS, compile_scenario, run
 from remus_mission.scenario import load_scenario
@@ -117,8 +118,9 @@ def test_ctrl_c_stops_every_node_cleanly(tmp_path, domain):
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=30)
     assert proc.returncode == 130, err
-    summary = json.loads((run_dir / 'summary.json').read_text())
-    assert all(code == 0 for code in summary['run']['exit_codes'].values()), summary['run']
+    codes = json.loads((run_dir / 'summary.json').read_text())['run']['exit_codes']
+    bad = {name: code for name, code in codes.items() if code != 0}
+    assert not bad, (bad, {name: tail(run_dir / f'{name}.log') for name in bad})
     assert_no_orphans(run_dir)
 
 

@@ -1,0 +1,48 @@
+"""spin_node's exit codes for the ways a node stops, each in a process of its own.
+
+The race that matters: Ctrl-C shuts the context down from rclpy's signal handler while a
+callback or ``poll()`` is about to publish; that publish raises and must still be a clean exit.
+"""
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from .conftest import ros_env
+
+NODE = textwrap.dedent('''
+    import sys
+    import rclpy
+    from rclpy.node import Node
+    from std_msgs.msg import String
+    from remus_msgs_py.nodes import NodeExit, spin_node
+
+    class Probe(Node):
+        def __init__(self):
+            super().__init__('probe')
+            self.pub = self.create_publisher(String, 'probe', 1)
+
+        def poll(self):
+            how = sys.argv[1]
+            if how == 'publish_after_shutdown':
+                rclpy.shutdown()          # what the SIGINT handler does
+                self.pub.publish(String(data='late'))
+            elif how == 'node_exit':
+                raise NodeExit(4, 'done with code 4')
+            elif how == 'bug':
+                raise RuntimeError('a real bug while the context is fine')
+
+    sys.exit(spin_node(Probe, ['probe']))
+''')
+
+
+@pytest.mark.parametrize('how, code', [('publish_after_shutdown', 0), ('node_exit', 4), ('bug', 1)])
+def test_spin_node_exit_codes(domain, how, code):
+    out = subprocess.run([sys.executable, '-c', NODE, how], capture_output=True, text=True,
+                         timeout=60, env=ros_env(domain))
+    assert out.returncode == code, out.stderr
+    if how == 'bug':
+        assert 'a real bug' in out.stderr
