@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import NamedTuple, Sequence, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -23,7 +23,8 @@ from .params import AvoidanceParams
 
 __all__ = ['Avoidance', 'AvoidanceTerm', 'avoidance_term', 'bearing_weight', 'range_weight']
 
-FloatArray = npt.NDArray[np.float64]
+Contacts1D = Union[npt.NDArray[np.float64], Sequence[float]]
+"""One field of a ping's contacts, shape (k,): a numpy array or a sequence of floats."""
 
 
 class AvoidanceTerm(NamedTuple):
@@ -72,55 +73,73 @@ class Avoidance:
         return self.b
 
 
-def range_weight(rng: FloatArray, a: float, b: float) -> FloatArray:
-    """MATLAB ``zmf(x, [a b])``: 1 below a, 0 above b, two quadratic arcs between (eq. 47)."""
-    mid = (a + b) / 2.0
+def range_weight(rng: float, a: float, b: float) -> float:
+    """MATLAB ``zmf(x, [a b])`` at range ``rng`` [m]: 1 below a, 0 above b, two quadratic arcs
+    between (eq. 47)."""
+    if rng <= a:
+        return 1.0
     span = b - a
-    near = 1.0 - 2.0 * ((rng - a) / span) ** 2
-    far = 2.0 * ((rng - b) / span) ** 2
-    return np.where(rng <= a, 1.0, np.where(rng <= mid, near, np.where(rng < b, far, 0.0)))
+    if rng <= (a + b) / 2.0:
+        t = (rng - a) / span
+        return 1.0 - 2.0 * (t * t)
+    if rng < b:
+        t = (rng - b) / span
+        return 2.0 * (t * t)
+    return 0.0
 
 
-def bearing_weight(bearing_deg: FloatArray, center_deg: float, shape_deg: float) -> FloatArray:
+def bearing_weight(bearing_deg: float, center_deg: float, shape_deg: float) -> float:
     """MATLAB ``gaussmf(x, [sigma c])`` = exp(-(x - c)^2 / (2 sigma^2)), x in degrees (eq. 46)."""
-    return np.exp(-(bearing_deg - center_deg) ** 2 / (2.0 * shape_deg ** 2))
+    d = bearing_deg - center_deg
+    return math.exp(-(d * d) / (2.0 * (shape_deg * shape_deg)))
 
 
-def avoidance_term(av: Avoidance, rng: FloatArray, bearing: FloatArray) -> AvoidanceTerm:
-    """``psi_oa`` for one ping: contacts ``rng`` [m] and ``bearing`` [rad, + starboard], shape (k,).
+def avoidance_term(av: Avoidance, rng: Contacts1D, bearing: Contacts1D) -> AvoidanceTerm:
+    """``psi_oa`` for one ping: contacts ``rng`` [m] and ``bearing`` [rad, + starboard].
 
-    Contacts must be in obstacle-point order when the appendix increase-weight rule is on,
-    because it compares each return with the one before it.
+    One pass over the contacts in their order, as Appendix A's loop: scalar ``math`` per
+    contact is several times cheaper than numpy for the tens of contacts a ping holds, and
+    gives the same bits on every x86 CPU (numpy's SIMD ``exp`` does not). Contacts must be in
+    obstacle-point order when the appendix increase-weight rule is on, because it compares
+    each return with the one before it.
     """
-    if not av.enabled or rng.size == 0:
+    if not av.enabled or len(rng) == 0:
         return NO_AVOIDANCE
-    w_range = range_weight(rng, av.a, av.b)
-    w_bearing = bearing_weight(bearing * (180.0 / math.pi), av.center_deg, av.shape_deg)
-    if av.appendix_increase_weight:
-        doubled = _appendix_increase_weight(rng, bearing, av.cluster_distance)
-        w_range = np.where(doubled, 2.0 * w_range, w_range)
-        w_bearing = np.where(doubled, 2.0 * w_bearing, w_bearing)
-    weight = w_range * w_bearing
-    window = weight >= av.threshold if av.inclusive else weight > av.threshold
-    count = int(np.count_nonzero(window))
+    ranges, bearings = _floats(rng), _floats(bearing)
+    a, b, center, shape = av.a, av.b, av.center_deg, av.shape_deg
+    to_deg, appendix, limit = 180.0 / math.pi, av.appendix_increase_weight, av.cluster_distance
+    raised = False
+    total, count = 0.0, 0
+    prev_r = prev_q = 0.0
+    for i, (r, q) in enumerate(zip(ranges, bearings)):
+        if appendix and not raised and i > 0:
+            raised = _close_pair(r, q, prev_r, prev_q, limit)
+        prev_r, prev_q = r, q
+        w_range = range_weight(r, a, b)
+        w_bearing = bearing_weight(q * to_deg, center, shape) if w_range != 0.0 else 0.0
+        if raised:
+            w_range, w_bearing = 2.0 * w_range, 2.0 * w_bearing
+        weight = w_range * w_bearing
+        if (weight >= av.threshold) if av.inclusive else (weight > av.threshold):
+            total += (-weight if q > 0.0 else weight) * av.max_heading  # Thesis eq. 48
+            count += 1
     if count == 0:
         return NO_AVOIDANCE
-    signed = np.where(bearing[window] > 0.0, -weight[window], weight[window]) * av.max_heading
-    total = float(np.cumsum(signed)[-1])  # sequential sum, as the appendix accumulates
-    return AvoidanceTerm(total / count, count)  # Thesis eq. 48-50
+    return AvoidanceTerm(total / count, count)  # Thesis eq. 49-50
 
 
-def _appendix_increase_weight(rng: FloatArray, bearing: FloatArray, limit: float
-                              ) -> npt.NDArray[np.bool_]:
-    """Appendix A's ``increaseweight`` flag per contact.
+def _close_pair(r: float, q: float, prev_r: float, prev_q: float, limit: float) -> bool:
+    """Appendix A's ``increaseweight`` test between a return and the one before it.
 
-    It is raised at the first contact whose law-of-cosines *squared* distance to the previous
-    contact is below ``limit`` (2 D in the appendix, where D had been overwritten with 0) and is
-    never reset within the ping, so it stays raised for every later contact.
+    The law-of-cosines *squared* distance is compared with ``limit`` (2 D in the appendix,
+    where D had been overwritten with 0). Once raised the flag is never reset within the ping,
+    so it stays raised for every later contact.
     """
-    if rng.size < 2:
-        return np.zeros(rng.shape, dtype=bool)
-    sep = np.abs(bearing[1:] - bearing[:-1])
-    sq = rng[1:] ** 2 + rng[:-1] ** 2 - 2.0 * rng[1:] * rng[:-1] * np.cos(sep)
-    hit = np.concatenate([[False], sq < limit])
-    return np.logical_or.accumulate(hit)
+    sq = r * r + prev_r * prev_r - 2.0 * r * prev_r * math.cos(abs(q - prev_q))
+    return sq < limit
+
+
+def _floats(values: Contacts1D) -> Sequence[float]:
+    """Python floats from a numpy array (one C call) or a sequence as it is."""
+    tolist = getattr(values, 'tolist', None)
+    return tolist() if tolist is not None else values  # type: ignore[no-any-return]

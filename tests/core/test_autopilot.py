@@ -93,13 +93,13 @@ def test_heading_error_wraps_differently_in_the_two_modes():
 
 
 def test_range_weight_is_matlab_zmf():
-    r = np.array([0.0, 11.0, 13.25, 15.5, 17.75, 20.0, 25.0])
-    assert_allclose(range_weight(r, 11.0, 20.0), [1, 1, 0.875, 0.5, 0.125, 0, 0])
+    r = [0.0, 11.0, 13.25, 15.5, 17.75, 20.0, 25.0]
+    assert [range_weight(x, 11.0, 20.0) for x in r] == [1, 1, 0.875, 0.5, 0.125, 0, 0]
 
 
 def test_bearing_weight_is_matlab_gaussmf_in_degrees():
-    assert_allclose(bearing_weight(np.array([0.0, 20.0, -40.0]), 0.0, 20.0),
-                    [1.0, math.exp(-0.5), math.exp(-2.0)])
+    assert_allclose([bearing_weight(x, 0.0, 20.0) for x in (0.0, 20.0, -40.0)],
+                    [1.0, math.exp(-0.5), math.exp(-2.0)], rtol=1e-15)
 
 
 def test_thesis_claim_that_0386_is_about_30_deg_and_30_m():
@@ -109,9 +109,10 @@ def test_thesis_claim_that_0386_is_about_30_deg_and_30_m():
     w = math.sqrt(0.15)
     assert 20.0 * math.sqrt(-2.0 * math.log(w)) == pytest.approx(27.55, abs=0.01)
     assert 20.0 * math.sqrt(-2.0 * math.log10(w)) == pytest.approx(18.15, abs=0.01)
-    ranges = np.linspace(0, 60, 600001)
-    assert ranges[np.argmin(abs(range_weight(ranges, 11, 20) - w))] == pytest.approx(16.04, abs=0.01)
-    assert ranges[np.argmin(abs(range_weight(ranges, 20, 40) - w))] == pytest.approx(31.2, abs=0.05)
+    ranges = np.linspace(0, 60, 60001).tolist()
+    for (a, b), at in (((11, 20), 16.04), ((20, 40), 31.2)):
+        closest = min(ranges, key=lambda r: abs(range_weight(r, a, b) - w))
+        assert closest == pytest.approx(at, abs=0.01 if a == 11 else 0.05)
 
 
 def _avoidance(**kw):

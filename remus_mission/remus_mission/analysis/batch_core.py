@@ -5,16 +5,17 @@ order, so a run here follows the same trajectory as ``runner.run`` of the same S
 
 * sonar window (Chapter IV.B) as :func:`remus_sonar.sonar.ping`: range mask first, then the
   bearing, the wrap, the field of view and the quantisation, only for points in range;
-* avoidance (Thesis eq. 46-50) with the scalar core's own ufunc weights
+* avoidance (Thesis eq. 46-50) with array twins of the scalar weights
   :func:`~remus_autopilot.avoidance.range_weight` and
-  :func:`~remus_autopilot.avoidance.bearing_weight`; the per-run sum is a sequential
-  ``bincount``, the same order as the scalar's ``cumsum``;
+  :func:`~remus_autopilot.avoidance.bearing_weight` (same operation order; a test holds them
+  to the scalar ones); the per-run sum is a sequential ``bincount``, the same order as the
+  scalar loop's running sum;
 * guidance (Thesis eq. 42-45), the sliding-mode law (eq. 40-41) and both modes' switches;
 * the integrators ``exact`` (ZOH matrices read from the compiled scalar stepper),
   ``appendix`` (lagged Euler), ``euler`` and ``rk4`` of remus_dynamics.
 
-The scalar guidance and controller call ``math.atan2`` and ``math.tanh``; numpy's SIMD versions
-of these two may differ in the last bit, so trajectories agree to round-off (about 1e-12 m),
+The scalar guidance, controller and avoidance call ``math.atan2``, ``math.tanh`` and
+``math.exp``; numpy's SIMD versions of these may differ in the last bit, so trajectories agree to round-off (about 1e-12 m),
 not bit for bit. Everything else is the same IEEE operation sequence.
 
 Cost. Obstacle points are culled per run to a candidate list of (run, point) pairs within
@@ -36,13 +37,12 @@ from typing import Callable
 import numpy as np
 import numpy.typing as npt
 
-from remus_autopilot.avoidance import bearing_weight, range_weight
 
 from ..metrics import RUDDER_DEADBAND
 from ..runner import COLUMNS
 from .fleet import Fleet, Structure
 
-__all__ = ['BatchResult', 'simulate_fleet']
+__all__ = ['BatchResult', 'bearing_weights', 'range_weights', 'simulate_fleet']
 
 FloatArray = npt.NDArray[np.float64]
 TWO_PI = 2.0 * math.pi
@@ -252,8 +252,8 @@ def _avoidance(st: Structure, x: dict[str, FloatArray], p: dict[str, FloatArray]
         brg = _quantise(brg, p['bearing_resolution'][run])
     if run.size == 0:
         return np.zeros(n), np.zeros(n)
-    w_range = range_weight(rng, p['a'][run], p['b'][run])  # Thesis eq. 47
-    w_bearing = bearing_weight(brg * (180.0 / math.pi), p['center_deg'][run],
+    w_range = range_weights(rng, p['a'][run], p['b'][run])  # Thesis eq. 47
+    w_bearing = bearing_weights(brg * (180.0 / math.pi), p['center_deg'][run],
                                p['shape_deg'][run])  # Thesis eq. 46
     if st.appendix_increase_weight:
         doubled = _appendix_increase_weight(run, rng, brg, p['cluster_distance'][run])
@@ -272,9 +272,25 @@ def _avoidance(st: Structure, x: dict[str, FloatArray], p: dict[str, FloatArray]
     return psi_oa, count
 
 
+def range_weights(rng: FloatArray, a: FloatArray, b: FloatArray) -> FloatArray:
+    """:func:`remus_autopilot.avoidance.range_weight` over arrays (MATLAB ``zmf``, eq. 47)."""
+    mid = (a + b) / 2.0
+    span = b - a
+    near = 1.0 - 2.0 * ((rng - a) / span) ** 2
+    far = 2.0 * ((rng - b) / span) ** 2
+    return np.where(rng <= a, 1.0, np.where(rng <= mid, near, np.where(rng < b, far, 0.0)))
+
+
+def bearing_weights(bearing_deg: FloatArray, center_deg: FloatArray, shape_deg: FloatArray
+                    ) -> FloatArray:
+    """:func:`remus_autopilot.avoidance.bearing_weight` over arrays (``gaussmf``, eq. 46)."""
+    return np.exp(-(bearing_deg - center_deg) ** 2 / (2.0 * shape_deg ** 2))
+
+
 def _appendix_increase_weight(run: npt.NDArray[np.intp], rng: FloatArray, brg: FloatArray,
                               limit: FloatArray) -> npt.NDArray[np.bool_]:
-    """avoidance._appendix_increase_weight per run segment (contacts sorted by run)."""
+    """Appendix A's increase-weight flag (avoidance._close_pair, raised for good) per run
+    segment (contacts sorted by run)."""
     if rng.size < 2:
         return np.zeros(rng.shape, dtype=bool)
     sep = np.abs(brg[1:] - brg[:-1])
