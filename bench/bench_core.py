@@ -54,9 +54,10 @@ def brute_force(sim):
 
 
 def _flat_grid(sonar: Sonar) -> PointGrid:
-    """A one-cell grid: every ping examines every point."""
+    """A one-cell grid without quiet discs: every ping examines every point."""
     grid = PointGrid(sonar.grid.north, sonar.grid.east, cell=1e9)
     grid.near = lambda north, east, reach: grid.all  # type: ignore[method-assign]
+    grid.quiet = lambda north, east, reach: False  # type: ignore[method-assign]
     return grid
 
 

@@ -113,14 +113,20 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     beyond some range asks for less work); it never widens it.
     """
     reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
-    near = sonar.grid.near(north, east, reach)
-    if near.farther_than(north, east, reach):
+    grid = sonar.grid
+    if grid.quiet(north, east, reach):
+        return _NOTHING
+    near = grid.near(north, east, reach)
+    nearest = near.box_distance(north, east)
+    if nearest > reach:
+        grid.note_quiet(north, east, reach, nearest)
         return _NOTHING
     d_north = near.north - north
     d_east = near.east - east
     dist2 = d_north * d_north + d_east * d_east
     keep = np.flatnonzero(dist2 <= reach * reach)
     if keep.size == 0:
+        grid.note_quiet(north, east, reach, math.sqrt(float(dist2.min())))
         return _NOTHING
     idx = near.point[keep]
     d_north, d_east = d_north[keep], d_east[keep]

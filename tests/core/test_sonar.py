@@ -76,3 +76,16 @@ def test_no_obstacles_means_no_contacts():
 def test_bad_settings_are_rejected_by_name(field, value, message):
     with pytest.raises(ValueError, match=message):
         SonarParams(**{**PARAMS, field: value})
+
+
+def test_quiet_discs_never_hide_a_contact_and_spare_most_open_water_pings():
+    rng = np.random.default_rng(3)
+    pts = np.vstack([rng.uniform(-30, 30, size=(60, 2)) + [150.0, 40.0], [[75.0, 0.3]]])
+    shared = _sonar(pts)  # keeps its quiet discs from ping to ping
+    spared = 0
+    for k in range(3000):  # 0.1 m steps heading north, past the lone point and into the field
+        n, e, psi = 0.1 * k, 0.02 * k, 0.2
+        spared += shared.grid.quiet(n, e, 20.0)
+        fresh = Sonar.from_params(SonarParams(**PARAMS), pts)  # no memory of earlier pings
+        assert_array_equal(ping(shared, n, e, psi, 20.0).point, ping(fresh, n, e, psi, 20.0).point)
+    assert spared > 1500
