@@ -128,15 +128,16 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     if keep.size == 0:
         grid.note_quiet(north, east, reach, math.sqrt(float(dist2.min())))
         return _NOTHING
-    idx = near.point[keep]
-    d_north, d_east = d_north[keep], d_east[keep]
-    rng = np.sqrt(dist2[keep])
-    brg = np.arctan2(d_east, d_north) - psi  # Appendix A: atan2(..) - psi
+    brg = np.arctan2(d_east[keep], d_north[keep]) - psi  # Appendix A: atan2(..) - psi
     if sonar.wrap_bearing:
         brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
     if sonar.apply_field_of_view:
-        in_fan = np.abs(brg) <= sonar.half_fov
-        idx, rng, brg = idx[in_fan], rng[in_fan], brg[in_fan]
+        in_fan = np.flatnonzero(np.abs(brg) <= sonar.half_fov)
+        if in_fan.size == 0:  # all abeam or astern: common right after passing an obstacle
+            return _NOTHING
+        keep, brg = keep[in_fan], brg[in_fan]
+    idx = near.point[keep]
+    rng = np.sqrt(dist2[keep])
     if sonar.range_resolution > 0.0:
         rng = _quantise(rng, sonar.range_resolution)
     if sonar.bearing_resolution > 0.0:
