@@ -50,14 +50,13 @@ def calibration_loop(n: int) -> float:
 def brute_force(sim):
     """The same simulation with the sonar looking at every point at full range every step."""
     sonar = dataclasses.replace(sim.sonar, grid=_flat_grid(sim.sonar))
-    return dataclasses.replace(sim, sonar=sonar, sonar_reach=sonar.max_range)
+    sonar.quiet.enabled = False  # and no quiet zones either    return dataclasses.replace(sim, sonar=sonar, sonar_reach=sonar.max_range)
 
 
 def _flat_grid(sonar: Sonar) -> PointGrid:
-    """A one-cell grid without quiet discs: every ping examines every point."""
+    """A one-cell grid: every ping examines every point."""
     grid = PointGrid(sonar.grid.north, sonar.grid.east, cell=1e9)
     grid.near = lambda north, east, reach: grid.all  # type: ignore[method-assign]
-    grid.quiet = lambda north, east, reach: False  # type: ignore[method-assign]
     return grid
 
 

@@ -4,11 +4,6 @@ Purely an index: it changes which points are examined, never which are detected.
 returns the candidate points of the cells overlapping the square around the sonar, in
 ascending point order (the order the avoidance law's appendix rules rely on). The last few
 answers are memoised because a vehicle stays in the same cells for many pings.
-
-A ping that found nothing also leaves a *quiet disc*: the nearest point was at least some
-distance D away, so every later query of the same reach whose centre lies within D - reach of
-that ping's centre can see nothing either (triangle inequality). Open water costs one distance
-test per ping that way.
 """
 from __future__ import annotations
 
@@ -22,8 +17,6 @@ __all__ = ['Candidates', 'PointGrid']
 
 FloatArray = npt.NDArray[np.float64]
 _CACHE_LIMIT = 1024
-_QUIET_SLACK = 1e-6
-"""[m] taken off every quiet disc's radius, far above the round-off of the distances involved."""
 
 
 class Candidates(NamedTuple):
@@ -57,7 +50,6 @@ class PointGrid:
         self.all = _candidates(np.arange(len(north), dtype=np.intp), north, east)
         self.empty = _candidates(np.empty(0, np.intp), np.empty(0), np.empty(0))
         self._cache: dict[tuple[int, int, int, int], Candidates] = {}
-        self._quiet = (math.nan, math.nan, math.nan, -1.0)  # north, east, reach, radius^2
         self.cells: dict[tuple[int, int], npt.NDArray[np.intp]] = {}
         if len(north) == 0:
             self.bounds = (0, -1, 0, -1)
@@ -89,27 +81,18 @@ class PointGrid:
             self._cache[key] = hit
         return hit
 
-    def quiet(self, north: float, east: float, reach: float) -> bool:
-        """True when ``(north, east)`` lies in the quiet disc of the last empty ping of ``reach``."""
-        q_north, q_east, q_reach, radius2 = self._quiet
-        dn, de = north - q_north, east - q_east
-        return reach == q_reach and dn * dn + de * de < radius2
-
-    def note_quiet(self, north: float, east: float, reach: float, nearest: float) -> None:
-        """Record that no candidate of the query at ``(north, east)`` is closer than ``nearest`` [m].
-
-        Points outside the queried cells are at least as far as the block's edge, so the disc
-        radius is the smaller of the two, less ``reach``.
-        """
+    def edge_distance(self, north: float, east: float, reach: float) -> float:
+        """Distance [m] from ``(north, east)`` to the nearest point *not* among :meth:`near`'s
+        candidates for ``reach``, as a lower bound: the edge of the queried cell block on each
+        side that has points beyond it (infinite when no side has)."""
         lo_i, hi_i, lo_j, hi_j = self.bounds
         c = self.cell
         i0, i1 = math.floor((north - reach) / c), math.floor((north + reach) / c)
         j0, j1 = math.floor((east - reach) / c), math.floor((east + reach) / c)
-        edges = [nearest,
-                 north - i0 * c if i0 > lo_i else math.inf, (i1 + 1) * c - north if i1 < hi_i else math.inf,
-                 east - j0 * c if j0 > lo_j else math.inf, (j1 + 1) * c - east if j1 < hi_j else math.inf]
-        radius = min(edges) - reach - _QUIET_SLACK
-        self._quiet = (north, east, reach, radius * radius if radius > 0.0 else -1.0)
+        return min(north - i0 * c if i0 > lo_i else math.inf,
+                   (i1 + 1) * c - north if i1 < hi_i else math.inf,
+                   east - j0 * c if j0 > lo_j else math.inf,
+                   (j1 + 1) * c - east if j1 < hi_j else math.inf)
 
     def _gather(self, i0: int, i1: int, j0: int, j1: int) -> Candidates:
         if (i1 - i0 + 1) * (j1 - j0 + 1) > len(self.cells):

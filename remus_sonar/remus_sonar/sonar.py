@@ -11,7 +11,7 @@ passes; the arctangent is only taken for the points already known to be in range
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from typing import Any, Mapping
@@ -23,7 +23,7 @@ from remus_msgs_py.params import build, load_yaml, merge
 
 from .grid import PointGrid
 
-__all__ = ['Contacts', 'Sonar', 'SonarParams', 'default_sonar_data', 'load_sonar', 'ping',
+__all__ = ['Contacts', 'QuietZone', 'Sonar', 'SonarParams', 'default_sonar_data', 'load_sonar', 'ping',
            'sonar_from_mapping']
 
 FloatArray = npt.NDArray[np.float64]
@@ -84,6 +84,9 @@ class Sonar:
     wrap_bearing: bool
     ping_period: float
     grid: PointGrid
+    quiet: 'QuietZone' = field(default_factory=lambda: QuietZone(), init=False, compare=False,
+                               repr=False)
+    """What the last empty ping proved about the next one (each Sonar has its own)."""
 
     @staticmethod
     def from_params(params: SonarParams, points: FloatArray, cell: float | None = None) -> 'Sonar':
@@ -113,27 +116,29 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     beyond some range asks for less work); it never widens it.
     """
     reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
-    grid = sonar.grid
-    if grid.quiet(north, east, reach):
+    if sonar.quiet.holds(north, east, psi, reach):
         return _NOTHING
-    near = grid.near(north, east, reach)
+    near = sonar.grid.near(north, east, reach)
     nearest = near.box_distance(north, east)
     if nearest > reach:
-        grid.note_quiet(north, east, reach, nearest)
+        sonar.quiet.note_out_of_range(sonar, north, east, psi, reach, nearest)
         return _NOTHING
     d_north = near.north - north
     d_east = near.east - east
     dist2 = d_north * d_north + d_east * d_east
-    keep = np.flatnonzero(dist2 <= reach * reach)
+    in_range = dist2 <= reach * reach
+    keep = np.flatnonzero(in_range)
     if keep.size == 0:
-        grid.note_quiet(north, east, reach, math.sqrt(float(dist2.min())))
+        sonar.quiet.note_out_of_range(sonar, north, east, psi, reach, math.sqrt(float(dist2.min())))
         return _NOTHING
     brg = np.arctan2(d_east[keep], d_north[keep]) - psi  # Appendix A: atan2(..) - psi
     if sonar.wrap_bearing:
         brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
     if sonar.apply_field_of_view:
-        in_fan = np.flatnonzero(np.abs(brg) <= sonar.half_fov)
+        outside = np.abs(brg) - sonar.half_fov  # > 0 outside the fan, by that many radians
+        in_fan = np.flatnonzero(outside <= 0.0)
         if in_fan.size == 0:  # all abeam or astern: common right after passing an obstacle
+            sonar.quiet.note_abeam(sonar, north, east, psi, reach, dist2, in_range, outside)
             return _NOTHING
         keep, brg = keep[in_fan], brg[in_fan]
     idx = near.point[keep]
@@ -146,6 +151,65 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
 
 
 _NOTHING = Contacts.empty()
+_SLACK = 1e-6
+"""[m] or [rad] taken off every quiet zone, far above the round-off of what bounds it."""
+
+
+class QuietZone:
+    """Poses from which a ping is known to find nothing, learnt from the last empty ping.
+
+    A ping at pose P0 that saw nothing knows how far its points were. A later ping of the same
+    reach from P within ``radius`` of P0 and, where bearings matter, with a heading within
+    ``psi_tolerance`` of P0's, can see nothing either:
+
+    * out of range: every point is at least D from P0 (D from the candidates and the edge of
+      the grid block), so from P at least D - radius > reach away (triangle inequality);
+    * abeam: every point in range is outside the fan by at least m radians and at least d from
+      P0. Moving by delta < d turns a point's bearing by at most asin(delta / d), so with
+      radius = d sin(m / 2) and psi_tolerance = m / 2 it stays outside. Only with wrapped
+      bearings: Appendix A's unwrapped ones jump by 2 pi at the arctangent's branch cut.
+
+    Open water costs one distance test per ping this way. Purely an optimisation: it never
+    changes what a ping returns (tested against pings without it).
+    """
+
+    def __init__(self, enabled: bool = True) -> None:
+        self.enabled = enabled
+        self.zone = (math.nan, math.nan, math.nan, math.nan, -1.0, 0.0)
+
+    def holds(self, north: float, east: float, psi: float, reach: float) -> bool:
+        """True when a ping of ``reach`` from this pose is known to be empty."""
+        q_north, q_east, q_psi, q_reach, radius2, psi_tolerance = self.zone
+        dn, de = north - q_north, east - q_east
+        return (reach == q_reach and dn * dn + de * de < radius2
+                and abs(psi - q_psi) < psi_tolerance)
+
+    def note_out_of_range(self, sonar: Sonar, north: float, east: float, psi: float,
+                          reach: float, nearest: float) -> None:
+        """Every candidate is at least ``nearest`` [m] away and beyond ``reach``."""
+        far = min(nearest, sonar.grid.edge_distance(north, east, reach))
+        self._set(north, east, psi, reach, far - reach, math.inf)
+
+    def note_abeam(self, sonar: Sonar, north: float, east: float, psi: float, reach: float,
+                   dist2: FloatArray, in_range: npt.NDArray[np.bool_], outside: FloatArray) -> None:
+        """Points in range (``in_range`` of the candidates' ``dist2``) are all ``outside`` the fan."""
+        if not sonar.wrap_bearing:
+            return
+        beyond = dist2[~in_range]
+        far = min(math.sqrt(float(beyond.min())) if beyond.size else math.inf,
+                  sonar.grid.edge_distance(north, east, reach))
+        closest = math.sqrt(float(dist2[in_range].min()))
+        margin = float(outside.min())
+        self._set(north, east, psi, reach, min(far - reach, closest * math.sin(margin / 2.0)),
+                  margin / 2.0)
+
+    def _set(self, north: float, east: float, psi: float, reach: float, radius: float,
+             psi_tolerance: float) -> None:
+        if not self.enabled:
+            return
+        radius -= _SLACK
+        self.zone = (north, east, psi, reach, radius * radius if radius > 0.0 else -1.0,
+                     psi_tolerance - _SLACK)
 
 
 def _quantise(values: FloatArray, step: float) -> FloatArray:

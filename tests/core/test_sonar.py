@@ -1,4 +1,5 @@
 """The forward-look sonar: window, range, quantisation, the appendix's unwrapped bearing, the index."""
+import dataclasses
 import math
 
 import numpy as np
@@ -78,14 +79,40 @@ def test_bad_settings_are_rejected_by_name(field, value, message):
         SonarParams(**{**PARAMS, field: value})
 
 
-def test_quiet_discs_never_hide_a_contact_and_spare_most_open_water_pings():
+def test_quiet_zones_never_hide_a_contact_and_spare_most_empty_pings():
     rng = np.random.default_rng(3)
-    pts = np.vstack([rng.uniform(-30, 30, size=(60, 2)) + [150.0, 40.0], [[75.0, 0.3]]])
-    shared = _sonar(pts)  # keeps its quiet discs from ping to ping
+    pts = np.vstack([rng.uniform(-10, 10, size=(60, 2)) + [150.0, 40.0], [[75.0, 0.3]]])
+    remembering = _sonar(pts, bearing_resolution_deg=1.0, range_resolution=1.0)
+    forgetful = _sonar(pts, bearing_resolution_deg=1.0, range_resolution=1.0)
+    forgetful.quiet.enabled = False
+    spared = {'out of range': 0, 'abeam': 0}
+    for k in range(3000):  # 0.1 m steps north-east, weaving, past the lone point and the field
+        n, e, psi = 0.1 * k, 0.02 * k, 0.2 + 0.3 * math.sin(k / 150.0)
+        if remembering.quiet.holds(n, e, psi, 20.0):
+            spared['abeam' if math.isfinite(remembering.quiet.zone[5]) else 'out of range'] += 1
+        assert_array_equal(ping(remembering, n, e, psi, 20.0).point, ping(forgetful, n, e, psi, 20.0).point)
+    assert spared['out of range'] > 1500 and spared['abeam'] > 50, spared
+
+
+def test_quiet_zones_hold_while_turning_and_sliding_past_points_just_outside_the_fan():
+    rng = np.random.default_rng(11)
     spared = 0
-    for k in range(3000):  # 0.1 m steps heading north, past the lone point and into the field
-        n, e, psi = 0.1 * k, 0.02 * k, 0.2
-        spared += shared.grid.quiet(n, e, 20.0)
-        fresh = Sonar.from_params(SonarParams(**PARAMS), pts)  # no memory of earlier pings
-        assert_array_equal(ping(shared, n, e, psi, 20.0).point, ping(fresh, n, e, psi, 20.0).point)
-    assert spared > 1500
+    for _ in range(200):
+        pts = rng.uniform(-25.0, 25.0, size=(int(rng.integers(1, 6)), 2))
+        remembering, forgetful = _sonar(pts), _sonar(pts)
+        forgetful.quiet.enabled = False
+        n, e, psi = 0.0, 0.0, rng.uniform(-math.pi, math.pi)
+        for _ in range(60):
+            spared += remembering.quiet.holds(n, e, psi, 20.0)
+            assert_array_equal(ping(remembering, n, e, psi, 20.0).point,
+                               ping(forgetful, n, e, psi, 20.0).point)
+            step, course = rng.uniform(0.0, 0.5), rng.uniform(-math.pi, math.pi)  # sway, current
+            n, e, psi = n + step * math.cos(course), e + step * math.sin(course), psi + rng.normal(0.0, 0.02)
+    assert spared > 1000
+
+
+def test_quiet_zones_are_per_sonar():
+    s = _sonar([[30.0, 0.0]])
+    assert len(ping(s, 0.0, 0.0, 0.0, 20.0)) == 0  # 30 m away: a quiet zone around the origin
+    other = dataclasses.replace(s, max_range=50.0)
+    assert other.quiet is not s.quiet and len(ping(other, 0.0, 0.0, 0.0, 40.0)) == 1
