@@ -89,7 +89,8 @@ def step(ap: Autopilot, x: VehicleState, state: AutopilotState,
     The waypoint switch decided at this state takes effect from the next step, as in Appendix A.
     Once complete, the autopilot holds zero rudder.
     """
-    j = min(state.waypoint, len(ap.track) - 1)
+    last = len(ap.track.north) - 1
+    j = state.waypoint if state.waypoint < last else last
     look_ahead = ap.guidance.look_ahead
     los = line_of_sight(ap.track, j, x.north, x.east, ap.guidance)
     term = avoidance_term(ap.avoidance, contact_range, contact_bearing)
@@ -98,7 +99,6 @@ def step(ap: Autopilot, x: VehicleState, state: AutopilotState,
     rudder = 0.0 if state.complete else ap.controller.rudder(x.r, sigma)
     reached = not state.complete and waypoint_reached(ap.track, j, los, look_ahead)
     if reached:
-        last = j == len(ap.track) - 1
-        state = AutopilotState(j if last else j + 1, last)
+        state = AutopilotState(j if j == last else j + 1, j == last)
     return Command(rudder, term.psi_oa, err, sigma, los.cte, los.psi_track, term.in_window, j,
                    reached), state

@@ -18,7 +18,7 @@ __all__ = ['LineOfSight', 'Track', 'line_of_sight', 'make_track', 'waypoint_reac
 
 @dataclass(frozen=True)
 class Track:
-    """Legs of a mission, precomputed: origins, ends, lengths and track headings.
+    """Legs of a mission, precomputed: origins, ends, leg vectors, lengths and track headings.
 
     ``watch_radius[j]`` is waypoint j's watch radius W_R [m].
     """
@@ -27,6 +27,8 @@ class Track:
     origin_east: tuple[float, ...]
     north: tuple[float, ...]
     east: tuple[float, ...]
+    leg_north: tuple[float, ...]
+    leg_east: tuple[float, ...]
     length: tuple[float, ...]
     psi_track: tuple[float, ...]
     watch_radius: tuple[float, ...]
@@ -50,6 +52,8 @@ def make_track(start: tuple[float, float], waypoints: Sequence[tuple[float, floa
         origin_east=tuple(float(o[1]) for o in origins),
         north=tuple(float(w[0]) for w in waypoints),
         east=tuple(float(w[1]) for w in waypoints),
+        leg_north=tuple(float(d) for d in d_north),
+        leg_east=tuple(float(d) for d in d_east),
         length=tuple(math.sqrt(dn ** 2 + de ** 2) for dn, de in zip(d_north, d_east)),
         psi_track=tuple(math.atan2(de, dn) for dn, de in zip(d_north, d_east)),  # Thesis eq. 43
         watch_radius=tuple(float(w) for w in watch_radius),
@@ -78,8 +82,8 @@ def line_of_sight(track: Track, j: int, north: float, east: float,
     """
     err_n = track.north[j] - north
     err_e = track.east[j] - east
-    leg_n = track.north[j] - track.origin_north[j]
-    leg_e = track.east[j] - track.origin_east[j]
+    leg_n = track.leg_north[j]  # waypoint j minus its origin, as the appendix computes it
+    leg_e = track.leg_east[j]
     length = track.length[j]
     to_go = (err_n * leg_n + err_e * leg_e) / length
     distance = math.sqrt(err_n ** 2 + err_e ** 2)

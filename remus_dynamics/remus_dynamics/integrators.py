@@ -106,38 +106,37 @@ class _ExactStepper:
         The cache is keyed on (psi, v), so it is used only for the state it was computed at
         and a run gives the same numbers with or without it.
         """
-        m, h, cur = self.m, self.h, self.current
+        m, h, cur, half, full = self.m, self.h, self.current, self.half, self.full
         north, east, psi, v, r = x
         if memory is not None and memory[0] == psi and memory[1] == v:
             n0, e0 = memory[2], memory[3]
         else:
             n0, e0 = kinematics(psi, v, m, cur)
         for _ in range(self.substeps):
-            v_h, r_h, psi_h = _apply(self.half, v, r, psi, delta)
-            v_1, r_1, psi_1 = _apply(self.full, v, r, psi, delta)
+            psi_h = half[6] * v + half[7] * r + half[8] * psi + half[11] * delta
+            v_h = half[0] * v + half[1] * r + half[2] * psi + half[9] * delta
             nh, eh = kinematics(psi_h, v_h, m, cur)
-            n1, e1 = kinematics(psi_1, v_1, m, cur)
+            v, r, psi = (full[0] * v + full[1] * r + full[2] * psi + full[9] * delta,
+                         full[3] * v + full[4] * r + full[5] * psi + full[10] * delta,
+                         full[6] * v + full[7] * r + full[8] * psi + full[11] * delta)
+            n1, e1 = kinematics(psi, v, m, cur)
             north += h / 6.0 * (n0 + 4.0 * nh + n1)
             east += h / 6.0 * (e0 + 4.0 * eh + e1)
-            v, r, psi = v_1, r_1, psi_1
             n0, e0 = n1, e1
         return VehicleState(north, east, psi, v, r), (psi, v, n0, e0)
 
 
 def _discretise(m: LinearSteering, h: float) -> tuple[float, ...]:
-    """Phi (row-major 3x3) and Gamma (3) of x = [v, r, psi] over ``h`` under constant rudder."""
+    """Phi (row-major 3x3) and Gamma (3) of x = [v, r, psi] over ``h`` under constant rudder.
+
+    The stepper applies it as x_next = Phi x + Gamma delta, written out term by term (the
+    half step needs only its v and psi rows: the kinematics depend on nothing else).
+    """
     aug = np.zeros((4, 4))
     aug[:3, :3] = [[m.a11, m.a12, 0.0], [m.a21, m.a22, 0.0], [0.0, 1.0, 0.0]]
     aug[:3, 3] = [m.b1, m.b2, 0.0]
     e = expm(aug * h)
     return tuple(float(v) for v in e[:3, :3].ravel()) + tuple(float(v) for v in e[:3, 3])
-
-
-def _apply(d: tuple[float, ...], v: float, r: float, psi: float, delta: float
-           ) -> tuple[float, float, float]:
-    return (d[0] * v + d[1] * r + d[2] * psi + d[9] * delta,
-            d[3] * v + d[4] * r + d[5] * psi + d[10] * delta,
-            d[6] * v + d[7] * r + d[8] * psi + d[11] * delta)
 
 
 def make_stepper(name: IntegratorName, m: LinearSteering, dt: float, *, substeps: int = 1,

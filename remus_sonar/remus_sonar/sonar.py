@@ -127,7 +127,7 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     d_east = near.east - east
     dist2 = d_north * d_north + d_east * d_east
     in_range = dist2 <= reach * reach
-    keep = np.flatnonzero(in_range)
+    keep = in_range.nonzero()[0]  # np.flatnonzero's wrapper costs more than the work here
     if keep.size == 0:
         sonar.quiet.note_out_of_range(sonar, north, east, psi, reach, math.sqrt(float(dist2.min())))
         return _NOTHING
@@ -136,7 +136,7 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
         brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
     if sonar.apply_field_of_view:
         outside = np.abs(brg) - sonar.half_fov  # > 0 outside the fan, by that many radians
-        in_fan = np.flatnonzero(outside <= 0.0)
+        in_fan = (outside <= 0.0).nonzero()[0]
         if in_fan.size == 0:  # all abeam or astern: common right after passing an obstacle
             sonar.quiet.note_abeam(sonar, north, east, psi, reach, dist2, in_range, outside)
             return _NOTHING
@@ -215,7 +215,7 @@ class QuietZone:
 def _quantise(values: FloatArray, step: float) -> FloatArray:
     """Round to the nearest multiple of ``step`` (halves away from zero, as a display would)."""
     scaled = values / step
-    return np.copysign(np.floor(np.abs(scaled) + 0.5), scaled) * step
+    return np.trunc(scaled + np.copysign(0.5, scaled)) * step  # = sign(s) floor(|s| + 1/2)
 
 
 def default_sonar_data() -> dict[str, Any]:

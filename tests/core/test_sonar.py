@@ -116,3 +116,13 @@ def test_quiet_zones_are_per_sonar():
     assert len(ping(s, 0.0, 0.0, 0.0, 20.0)) == 0  # 30 m away: a quiet zone around the origin
     other = dataclasses.replace(s, max_range=50.0)
     assert other.quiet is not s.quiet and len(ping(other, 0.0, 0.0, 0.0, 40.0)) == 1
+
+
+def test_quantisation_rounds_halves_away_from_zero_on_both_sides():
+    from remus_sonar.sonar import _quantise
+    values = np.concatenate([np.arange(-5.0, 5.25, 0.25), [-0.0, 0.0, 1e-300, -2.5000000000000004],
+                             np.random.default_rng(2).normal(0.0, 40.0, 5000)])
+    expected = np.copysign(np.floor(np.abs(values) + 0.5), values)  # the rule, written plainly
+    assert_array_equal(_quantise(values, 1.0), expected)
+    assert_array_equal(np.signbit(_quantise(values, 1.0)), np.signbit(expected))
+    assert_array_equal(_quantise(np.array([2.5, -2.5, 0.49]), 1.0), [3.0, -3.0, 0.0])

@@ -447,7 +447,7 @@ def _integrator(st: Structure) -> Stepper:
 
 def _apply(d: list[FloatArray], v: FloatArray, r: FloatArray, psi: FloatArray,
            delta: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """integrators._apply: x_next = Phi x + Gamma delta for x = [v, r, psi]."""
+    """The exact stepper's x_next = Phi x + Gamma delta for x = [v, r, psi]."""
     return (d[0] * v + d[1] * r + d[2] * psi + d[9] * delta,
             d[3] * v + d[4] * r + d[5] * psi + d[10] * delta,
             d[6] * v + d[7] * r + d[8] * psi + d[11] * delta)
