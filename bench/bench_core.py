@@ -12,7 +12,8 @@
    grid-indexed ping and for a brute-force vectorised ping over all points, in two fields:
    points spread over 2 km x 2 km (most out of range) and packed within 150 m (most in range).
 
-Nothing here asserts a time; it prints a table.
+Times are process CPU time, best of ``--repeat``. Nothing here asserts a time; it prints a
+table.
 """
 from __future__ import annotations
 
@@ -31,12 +32,16 @@ from remus_sonar.sonar import Sonar, SonarParams, ping
 
 
 def best_of(repeat: int, fn: Callable[[], object]) -> float:
-    """Shortest wall time [s] of ``repeat`` calls (the least disturbed one)."""
+    """Shortest process CPU time [s] of ``repeat`` calls (the least disturbed one).
+
+    CPU time rather than wall time: on a shared machine it leaves out the time other jobs
+    held the core, and everything timed here runs on one thread.
+    """
     times = []
     for _ in range(repeat):
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         fn()
-        times.append(time.perf_counter() - t0)
+        times.append(time.process_time() - t0)
     return min(times)
 
 
@@ -50,7 +55,8 @@ def calibration_loop(n: int) -> float:
 def brute_force(sim):
     """The same simulation with the sonar looking at every point at full range every step."""
     sonar = dataclasses.replace(sim.sonar, grid=_flat_grid(sim.sonar))
-    sonar.quiet.enabled = False  # and no quiet zones either    return dataclasses.replace(sim, sonar=sonar, sonar_reach=sonar.max_range)
+    sonar.quiet.enabled = False  # and no quiet zones either
+    return dataclasses.replace(sim, sonar=sonar, sonar_reach=sonar.max_range)
 
 
 def _flat_grid(sonar: Sonar) -> PointGrid:
@@ -98,6 +104,7 @@ def bench_ping(repeat: int) -> None:
         for n in (10, 100, 1_000, 10_000, 100_000):
             pts = rng.uniform(-half, half, size=(n, 2))
             sonar = Sonar.from_params(params, pts)
+            sonar.quiet.enabled = False  # the cost of a ping itself, not of a skipped one
             poses = rng.uniform(-50, 50, size=(64, 3))
             calls = 64 if n >= 10_000 else 640
 
