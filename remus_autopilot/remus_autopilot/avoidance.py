@@ -141,5 +141,7 @@ def _close_pair(r: float, q: float, prev_r: float, prev_q: float, limit: float) 
 
 def _floats(values: Contacts1D) -> Sequence[float]:
     """Python floats from a numpy array (one C call) or a sequence as it is."""
-    tolist = getattr(values, 'tolist', None)
-    return tolist() if tolist is not None else values  # type: ignore[no-any-return]
+    if isinstance(values, np.ndarray):
+        floats: list[float] = values.tolist()
+        return floats
+    return values
