@@ -25,7 +25,7 @@ from rclpy.node import Node
 from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
                                    rudder_from_cdr, state_ned_cdr, status_from_msg)
-from remus_msgs_py.lockstep import RUDDER_ANSWER, Await
+from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging
 from remus_msgs_py.nodes import BadMessages, NodeExit, spin_node
 from remus_msgs_py.params import build, to_mapping
 from remus_msgs_py.qos import topic_profile
@@ -65,13 +65,23 @@ class CurrentParams:
 
 @dataclass(frozen=True)
 class LockstepParams:
-    """Lockstep handshake: extra ack ``participants``; wall-clock ``timeout`` per step [s],
+    """Lockstep handshake: extra ack ``participants``, of which ``lagging`` ones may be up to
+    ``lag`` steps behind (:mod:`remus_msgs_py.lockstep`); wall-clock ``timeout`` per step [s],
     ``startup_timeout`` for the peers to appear [s], ``resend_period`` [s]."""
 
     participants: tuple[str, ...] = ()
+    lagging: tuple[str, ...] = ()
+    lag: int = 0
     timeout: float = 10.0
     startup_timeout: float = 60.0
     resend_period: float = 0.5
+
+    def __post_init__(self) -> None:
+        stray = sorted(set(self.lagging) - set(self.participants))
+        if stray:
+            raise ValueError(f'lockstep.lagging names {stray}, which are not in lockstep.participants')
+        if not 0 <= self.lag <= c.MAX_LAG:
+            raise ValueError(f'lockstep.lag must be 0..{c.MAX_LAG} steps, got {self.lag}')
 
 
 @dataclass(frozen=True)
@@ -114,7 +124,11 @@ class DynamicsNode(Node):
         self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
         self.memory: Any = None
         self.step = 0
-        self.participants = frozenset(self.p.lockstep.participants)
+        ls = self.p.lockstep
+        self.lagging_names = frozenset(ls.lagging)
+        self.participants = frozenset(ls.participants) - self.lagging_names  # every step
+        self.lagging = Lagging.start(self.lagging_names)
+        self.held_by_lagging = 0  # steps that waited for a lagging participant to catch up
 
         self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
         self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
@@ -143,6 +157,7 @@ class DynamicsNode(Node):
         self.get_logger().info(
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
             + (f', ack participants {sorted(self.participants)}' if self.participants else '')
+            + (f', lagging up to {ls.lag} steps: {sorted(self.lagging_names)}' if ls.lagging else '')
             + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else ''))
 
     # -- publishing ----------------------------------------------------------------------
@@ -200,14 +215,20 @@ class DynamicsNode(Node):
         except ConvertError as exc:
             self.bad.drop(exc)
             return
-        self.awaiting = self.awaiting.with_ack(ns, name)
+        if name in self.lagging_names:
+            self.lagging = self.lagging.with_ack(ns, name)
+        else:
+            self.awaiting = self.awaiting.with_ack(ns, name)
         self.advance_if_answered()
 
     def on_status(self, msg: DiagnosticStatus) -> None:
         state = status_from_msg(msg).get('state', '')
         if state in ('complete', 'aborted') and not self.stopped:
             self.stopped = True
-            self.get_logger().info(f'mission {msg.message} at t={self.t()} s; stopped stepping')
+            self.get_logger().info(f'mission {msg.message} at t={self.t()} s; stopped stepping'
+                                   + (f'; waited {self.held_by_lagging} times for '
+                                      f'{sorted(self.lagging_names)} to catch up'
+                                      if self.lagging_names else ''))
 
     def advance_if_answered(self) -> None:
         """Lockstep: integrate and publish the next state once every answer is in."""
@@ -218,10 +239,20 @@ class DynamicsNode(Node):
             self.awaiting = None
             self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')
             return
+        if self.lagging_behind():
+            self.held_by_lagging += 1
+            return  # their next ack calls this again
         assert aw.delta is not None
         self.x, self.memory = self.stepper(self.x, self.memory, aw.delta)
         self.step += 1
         self.send_step()
+
+    def lagging_behind(self) -> list[str]:
+        """Lagging participants that must catch up before state ``step + 1`` may go out."""
+        oldest = self.step - self.p.lockstep.lag  # state they must hold by then
+        if not self.lagging_names or oldest < 0:
+            return []
+        return self.lagging.behind(c.stamp_ns(oldest * self.p.dt))
 
     # -- wall clock ----------------------------------------------------------------------
 
@@ -255,8 +286,8 @@ class DynamicsNode(Node):
             return
         if now - self.sent_at > self.p.lockstep.timeout:
             raise NodeExit(3, self.silence_message(self.awaiting, now - self.sent_at))
-        if now - self.last_send > self.p.lockstep.resend_period:
-            self.publish_state()
+        if not self.awaiting.done and now - self.last_send > self.p.lockstep.resend_period:
+            self.publish_state()  # (a lagging peer behind is working through its queue: no resend)
 
     def realtime_tick(self, now: float) -> None:
         """Realtime: the first tick publishes the initial state, every later one integrates first."""
@@ -287,11 +318,12 @@ class DynamicsNode(Node):
             missing.append(f'a subscriber on {self.ned_pub.topic_name} (remus-sonar / remus-autopilot)')
         if self.count_publishers(self.rudder_sub.topic_name) < 1:
             missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
-        if self.participants:  # realtime too: start only once every participant is present
+        everyone = self.participants | self.lagging_names
+        if everyone:  # realtime too: start only once every participant is present
             have = self.count_publishers(self.ack_sub.topic_name)
-            if have < len(self.participants):
-                missing.append(f'{len(self.participants)} ack publishers on {self.ack_sub.topic_name} '
-                               f'(participants {sorted(self.participants)}), found {have}')
+            if have < len(everyone):
+                missing.append(f'{len(everyone)} ack publishers on {self.ack_sub.topic_name} '
+                               f'(participants {sorted(everyone)}), found {have}')
         return missing
 
     def silence_message(self, aw: Await, waited: float) -> str:
@@ -302,6 +334,11 @@ class DynamicsNode(Node):
         acks = sorted(aw.pending - {RUDDER_ANSWER})
         if acks:
             parts.append(f'no ack on {self.ack_sub.topic_name} from {", ".join(acks)}')
+        behind = self.lagging_behind() if aw.done else []
+        if behind:
+            parts.append(f'{", ".join(behind)} (lagging up to {self.p.lockstep.lag} steps) did not '
+                         f'ack t={max(0, self.step - self.p.lockstep.lag) * self.p.dt} s on '
+                         f'{self.ack_sub.topic_name}')
         return (f'lockstep stalled at t={self.t()} s (step {self.step}) for {waited:.1f} s: '
                 + '; '.join(parts))
 

@@ -58,7 +58,10 @@ class LockstepParams:
     publisher after ``join_timeout`` [s] (a foreign autopilot without the debug topic, a sonar
     driver on other topics) are not awaited.
     ``acknowledge`` False keeps only that presence (``remus-sim run --mode realtime``: the
-    dynamics waits for the recorder to be present, then never for its acks).
+    dynamics waits for the recorder to be present, then never for its acks). ``ack_every`` > 1
+    acknowledges cumulatively, only every that many completed steps (and whatever is still
+    unacknowledged once nothing new arrives): for a recorder the dynamics lets lag by at least
+    as many steps (``lockstep.lag``), which then waits on none of them.
     """
 
     name: str = ''
@@ -71,8 +74,11 @@ class LockstepParams:
     timeout: float = 5.0
     join_timeout: float = 3.0
     acknowledge: bool = True
+    ack_every: int = 1
 
     def __post_init__(self) -> None:
+        if self.ack_every < 1:
+            raise ValueError(f'lockstep.ack_every must be >= 1 step, got {self.ack_every}')
         if self.timeout <= 0.0 or self.join_timeout <= 0.0:
             raise ValueError(f'lockstep.timeout and lockstep.join_timeout must be > 0 s, got '
                              f'{self.timeout}, {self.join_timeout}')

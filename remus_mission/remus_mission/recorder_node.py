@@ -1,9 +1,9 @@
 """``remus-recorder``: record a live remus-sim graph (or any ROS 2 graph) to an MCAP bag.
 
 Messages are taken as serialised CDR bytes and written unchanged (:mod:`remus_mission.bag`);
-the publish time is the sender's stamp read from those bytes, the log time the latest
-``/clock`` the recorder has received (``use_sim_time``, the default in ``remus-sim run``) or the
-system time.
+the publish time is the sender's stamp read from those bytes, the log time that stamp too (or,
+for an unstamped message, the latest ``/clock`` the recorder has received) with ``use_sim_time``,
+the default in ``remus-sim run``, else the system time.
 
 Nothing is lost, by construction:
 
@@ -164,6 +164,8 @@ class Recorder(Node):
         self._gate = StepGate()
         self._open_since: float | None = None
         self._ack_pub: Any = None
+        self._acked_ns = -1  # newest stamp acknowledged
+        self._held_ns, self._held = -1, 0  # newest completed but not yet acknowledged, how many
         self._join = join_topics(p.lockstep, [f.topic for f in self._feeds if f.recorded])
         self._join_pending = bool(p.lockstep.name)
         self._matched_at: float | None = None
@@ -276,8 +278,11 @@ class Recorder(Node):
             now = read_stamp('time', data)
             if now is not None:
                 self._now_ns = now
-        log_ns = self._now_ns if self._sim_time else time.time_ns()
         stamp = read_stamp(feed.rule, data)
+        if self._sim_time:  # the simulation time the message belongs to: its stamp, else /clock
+            log_ns = stamp if stamp is not None else self._now_ns
+        else:
+            log_ns = time.time_ns()
         participant = read_frame_id(data) if feed.topic == c.ACK.name else None
         if feed.recorded:
             if not feed.registered:
@@ -325,14 +330,30 @@ class Recorder(Node):
                                + ('' if self._plan else ' (present only, no acks)'))
 
     def _acknowledge(self, stamps: Sequence[int]) -> None:
-        if self._ack_pub is not None:  # not joined: the dynamics cannot have started without us
-            for ns in stamps:
-                self._ack_pub.publish(cdr.header(ns, self.params.lockstep.name))
+        """Publish acks for ``stamps`` (oldest first): re-acks of re-sent states at once, new
+        completions every ``ack_every`` steps as one cumulative ack of the newest."""
+        every = self.params.lockstep.ack_every
+        for ns in stamps:
+            if ns <= self._acked_ns:
+                self._publish_ack(ns)
+            else:
+                self._held_ns, self._held = ns, self._held + 1
+        if self._held >= every:
+            self._release_held()
         if self._gate.open:
             if self._open_since is None or stamps:
                 self._open_since = time.monotonic()
         else:
             self._open_since = None
+
+    def _release_held(self) -> None:
+        if self._held:
+            self._publish_ack(self._held_ns)
+            self._acked_ns, self._held = self._held_ns, 0
+
+    def _publish_ack(self, ns: int) -> None:
+        if self._ack_pub is not None:  # not joined: the dynamics cannot have started without us
+            self._ack_pub.publish(cdr.header(ns, self.params.lockstep.name))
 
     def _housekeeping(self) -> None:
         now = time.monotonic()
@@ -361,7 +382,8 @@ class Recorder(Node):
         """Record until ``stop()``; then drain until ``drain_quiet`` s pass with nothing new
         (at most ``drain_timeout`` s, or until ``urgent()``)."""
         while not stop():
-            self.spin_once(100_000_000)
+            if not self.spin_once(5_000_000 if self._held else 100_000_000):
+                self._release_held()  # nothing new: whatever completed is acknowledged now
             self._housekeeping()
         p = self.params
         start = quiet_since = time.monotonic()

@@ -53,8 +53,12 @@ LATCHED = QosSpec('reliable', 'transient_local', 'keep_last', 1)
 """Set once, late joiners get it: the mission path and the obstacles."""
 STATUS_QOS = QosSpec('reliable', 'transient_local', 'keep_last', 10)
 """Mission status: late joiners get the last ten changes."""
-CLOCK_QOS = QosSpec('reliable', 'volatile', 'keep_last', 1)
-"""/clock: reliable writer, compatible with rclpy's best-effort depth-1 clock subscription."""
+CLOCK_QOS = QosSpec('reliable', 'volatile', 'keep_last', 100)
+"""/clock: reliable writer, compatible with rclpy's best-effort depth-1 clock subscription; as
+deep as the per-step data so a lagging recorder (:data:`MAX_LAG`) gets every tick."""
+MAX_LAG = 64
+"""The most steps a lagging lockstep participant may fall behind (``lockstep.lag``): well inside
+the 100-deep per-step queues, which also hold the dynamics' re-sends of a stalled state."""
 
 
 @dataclass(frozen=True)

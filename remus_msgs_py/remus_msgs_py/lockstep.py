@@ -10,7 +10,13 @@ One step of lockstep (the order of :func:`remus_mission.runner.run`):
 5. with the rudder and every ack in, the dynamics integrates x_i -> x_{i+1} and goes to 1.
 
 Everything published for step i is published before x_{i+1}, so a participant is never more
-than one step behind and the contract's queue depths lose nothing. While it waits the dynamics
+than one step behind and the contract's queue depths lose nothing.
+
+A *lagging* participant (``lockstep.lagging``; a recorder) only has to keep up within
+``lockstep.lag`` steps: x_{i+1} goes out once it has acknowledged x_{i-lag} (its acks are
+cumulative, :class:`Lagging`). It then works through its queue on another core while the
+ring runs, instead of adding its time to every step; the lag is bounded by the contract's
+queue depth (:data:`~remus_msgs_py.contract.MAX_LAG`), so it still loses nothing. While it waits the dynamics
 re-publishes x_i every ``resend_period``; every participant answers a repeated stamp with its
 cached answer, so a peer that matched late cannot stall the loop.
 """
@@ -18,7 +24,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = ['Await', 'ping_due', 'RUDDER_ANSWER']
+__all__ = ['Await', 'Lagging', 'ping_due', 'RUDDER_ANSWER']
 
 RUDDER_ANSWER = 'rudder'
 """The name of the autopilot's answer in :attr:`Await.pending`."""
@@ -52,6 +58,25 @@ class Await(NamedTuple):
     def done(self) -> bool:
         """Every answer is in; :attr:`delta` holds the rudder."""
         return not self.pending
+
+
+class Lagging(NamedTuple):
+    """The newest state stamp each lagging participant has acknowledged (-1: none yet)."""
+
+    acked: tuple[tuple[str, int], ...]
+
+    @staticmethod
+    def start(names: frozenset[str]) -> 'Lagging':
+        """Nobody has acknowledged anything."""
+        return Lagging(tuple((n, -1) for n in sorted(names)))
+
+    def with_ack(self, ns: int, name: str) -> 'Lagging':
+        """``name`` holds every state up to ``ns`` (an older or unknown ack changes nothing)."""
+        return Lagging(tuple((n, max(a, ns) if n == name else a) for n, a in self.acked))
+
+    def behind(self, need_ns: int) -> list[str]:
+        """Participants that have not acknowledged the state stamped ``need_ns`` yet."""
+        return [n for n, a in self.acked if a < need_ns]
 
 
 def ping_due(t: float, next_ping: float | None) -> bool:

@@ -30,6 +30,10 @@ __all__ = ['HELP', 'RECORDER_PARTICIPANT', 'add_arguments', 'add_run_arguments',
 HELP = 'record a live remus-sim (or any ROS 2) graph to an MCAP bag until Ctrl-C'
 RECORDER_PARTICIPANT = 'recorder'
 """The lockstep ack name of the recorder that ``remus-sim run`` starts."""
+RECORDER_LAG = 32
+"""Steps that recorder may fall behind in lockstep (the dynamics' ``lockstep.lag``): enough for it
+to work through its queues on the other core while the ring runs, far inside the contract's
+``MAX_LAG``."""
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
@@ -140,6 +144,7 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
+                                ack_every=max(1, RECORDER_LAG // 4) if lockstep else 1,
                                 timeout=max(timeout / 2.0, 0.5)))
     files = run_dir / 'recorder.params.yaml'
     doc = params_file('/**', {**to_mapping(params), 'use_sim_time': True})
@@ -147,4 +152,5 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
     print(f'recording to {bag}', file=sys.stderr)
     return [ProcessSpec('recorder', (console_command('remus-recorder'), '--ros-args',
                                      '--params-file', str(files)),
-                        participant=RECORDER_PARTICIPANT)]
+                        participant=RECORDER_PARTICIPANT, lag=RECORDER_LAG if lockstep else 0,
+                        stop_first=True)]

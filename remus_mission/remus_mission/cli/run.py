@@ -53,7 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--timeout', type=float, default=10.0, metavar='S',
                         help='seconds a participant may stay silent before the run fails (default 10)')
     parser.add_argument('--cpu', type=int, action='append', default=None, metavar='N',
-                        help='pin every node to CPU N (repeatable; default: no pinning)')
+                        help='pin every node to CPU N (repeatable; default: no pinning); a lagging '
+                             'participant (the recorder in lockstep) goes to the other CPUs, if any')
     parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
                         help='fail the run after S wall-clock seconds')
     parser.add_argument('--remap', action='append', default=[], metavar='NODE:FROM:=TO',

@@ -24,12 +24,14 @@ Mode = Literal['lockstep', 'realtime']
 
 def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mode, rate: float,
                     participants: Sequence[str], timeout: float,
+                    lagging: tuple[Sequence[str], int] = ((), 0),
                     own_autopilot: bool = True) -> dict[str, dict[str, Any]]:
     """Nested parameter mappings for each node in :data:`NODE_NAMES`.
 
     ``participants`` are the lockstep ack names the dynamics waits for (the mission node's
     ``mission`` when it is started, plus e.g. a recorder's); ``timeout`` [s] is the silence
-    timeout (the autopilot's contacts timeout is half of it, so it reports first).
+    timeout (the autopilot's contacts timeout is half of it, so it reports first). ``lagging``
+    names the participants that may fall behind and by how many steps.
     ``own_autopilot`` False (a foreign autopilot) stops the mission node waiting for the debug topic.
     """
     vehicle = to_mapping(s.vehicle)
@@ -40,7 +42,8 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
             'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate,
             'silence_timeout': timeout, 'skip_unsubscribed': set(participants) <= {'mission'},
             'start': to_mapping(s.start), 'current': to_mapping(s.current),
-            'lockstep': {'participants': list(participants), 'timeout': timeout,
+            'lockstep': {'participants': list(participants), 'lagging': list(lagging[0]),
+                         'lag': lagging[1], 'timeout': timeout,
                          'startup_timeout': max(3.0 * timeout, 6.0)},
         },
         'sonar': {

@@ -8,6 +8,7 @@ writes into the run folder (``progress.json`` while running, ``trajectory.csv`` 
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import sys
 import time
@@ -81,6 +82,30 @@ def participants(plan: RunPlan) -> list[str]:
     return names + [p.participant for p in plan.extra if p.participant]
 
 
+def lagging(plan: RunPlan) -> tuple[list[str], int]:
+    """Participants that may lag (lockstep only) and the lag the dynamics allows them: the
+    smallest they asked for."""
+    specs = [p for p in plan.extra if p.participant and p.lag > 0] if plan.mode == 'lockstep' else []
+    return [p.participant for p in specs if p.participant], min((p.lag for p in specs), default=0)
+
+
+def cpus_for(spec: ProcessSpec, plan: RunPlan) -> tuple[int, ...] | None:
+    """The CPUs a child is pinned to: ``plan.cpus``, except that a lagging lockstep participant
+    gets every other CPU this process may use, when there is one.
+
+    In lockstep only one process of the ring computes at a time and a wake-up across cores
+    costs more than the work, so the ring shares its CPUs; a lagging recorder works through its
+    queues in parallel, so it belongs elsewhere (measured: docs/performance.md).
+    """
+    if plan.cpus is None:
+        return None
+    if plan.mode == 'lockstep' and spec.participant and spec.lag > 0:
+        others = tuple(sorted(os.sched_getaffinity(0) - set(plan.cpus)))
+        if others:
+            return others
+    return plan.cpus
+
+
 def node_specs(plan: RunPlan) -> list[ProcessSpec]:
     """Write the resolved scenario and the params files; the suite's process specs (dynamics last)."""
     scenario_file = plan.run_dir / 'scenario.yaml'
@@ -88,7 +113,7 @@ def node_specs(plan: RunPlan) -> list[ProcessSpec]:
                              encoding='utf-8')
     params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
                              mode=plan.mode, rate=plan.rate, participants=participants(plan),
-                             timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes)
+                             lagging=lagging(plan), timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes)
     files = write_params_files(params, plan.run_dir)
     order = [n for n in ('mission', 'autopilot', 'sonar', 'dynamics') if n in plan.nodes]
     return [ProcessSpec(n, (console_command(f'remus-{n}'), '--ros-args', '--params-file', str(files[n]),
@@ -114,7 +139,7 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
     next_progress = 0.0
     try:
         for spec in specs:
-            children.append(start(spec, env, plan.run_dir, plan.cpus))
+            children.append(start(spec, env, plan.run_dir, cpus_for(spec, plan)))
         while True:
             if mission_file.exists():
                 outcome = json.loads(mission_file.read_text(encoding='utf-8'))
@@ -169,5 +194,5 @@ def failure_report(result: RunResult, run_dir: Path, lines: int = 20) -> str:
     return '\n'.join(out)
 
 
-__all__ += ['failure_report', 'participants']
+__all__ += ['cpus_for', 'failure_report', 'lagging', 'participants']
 

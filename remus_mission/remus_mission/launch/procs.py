@@ -24,8 +24,11 @@ class ProcessSpec:
     """One process of a run: ``name`` (log file ``<name>.log``), its argv and extra env.
 
     ``participant`` is the lockstep ack name it answers with (the dynamics waits for it), or
-    None. ``required`` processes end the run when they exit; the recorder and user extras can
-    set it to taste.
+    None; ``lag`` > 0 lets that participant fall up to ``lag`` steps behind (a recorder; see
+    :mod:`remus_msgs_py.lockstep`). ``required`` processes end the run when they exit; the
+    recorder and user extras can set it to taste. ``stop_first`` processes are stopped, and
+    waited for, before the others: a lagging recorder drains its queues while every publisher
+    is still there.
     """
 
     name: str
@@ -33,6 +36,8 @@ class ProcessSpec:
     env: Mapping[str, str] = field(default_factory=dict)
     participant: str | None = None
     required: bool = True
+    lag: int = 0
+    stop_first: bool = False
 
 
 @dataclass
@@ -92,11 +97,18 @@ def _signal_group(child: Child, sig: signal.Signals) -> None:
 
 
 def stop_all(children: Sequence[Child], *, int_deadline: float = 5.0, term_deadline: float = 3.0) -> None:
-    """SIGINT every child's group; SIGTERM what is left after ``int_deadline`` s; then SIGKILL.
+    """Stop the ``stop_first`` children, then the rest; returns when every child is reaped.
 
-    Returns when every child has been reaped. Groups are signalled again at each stage, so a
-    grandchild that outlived its parent is not left behind.
+    Each group: SIGINT every child's process group; SIGTERM what is left after
+    ``int_deadline`` s; then SIGKILL. Groups are signalled again at each stage, so a grandchild
+    that outlived its parent is not left behind.
     """
+    first = [ch for ch in children if ch.spec.stop_first]
+    _stop_group(first, int_deadline, term_deadline)
+    _stop_group([ch for ch in children if not ch.spec.stop_first], int_deadline, term_deadline)
+
+
+def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: float) -> None:
     for sig, deadline in ((signal.SIGINT, int_deadline), (signal.SIGTERM, term_deadline),
                           (signal.SIGKILL, 5.0)):
         live = [ch for ch in children if ch.popen.poll() is None]

@@ -1,0 +1,69 @@
+"""The launcher's plan, without starting anything: who lags, where each process is pinned,
+what the dynamics is told, and the order processes are stopped in."""
+from __future__ import annotations
+
+import os
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+from remus_dynamics.node import LockstepParams
+from remus_mission.launch.orchestrate import RunPlan, cpus_for, lagging, participants
+from remus_mission.launch.procs import ProcessSpec, start, stop_all
+from remus_mission.scenario import find_scenario, load_scenario
+
+RECORDER = ProcessSpec('recorder', ('true',), participant='recorder', lag=32, stop_first=True)
+LOGGER = ProcessSpec('logger', ('true',), participant='logger', lag=8)
+
+
+def plan(tmp_path: Path, **kw) -> RunPlan:
+    return RunPlan(load_scenario(find_scenario('appendix_a')), tmp_path, 5, **kw)
+
+
+def test_lagging_participants_and_the_smallest_lag_are_passed_on_in_lockstep_only(tmp_path):
+    p = plan(tmp_path, extra=(RECORDER, LOGGER))
+    assert participants(p) == ['mission', 'recorder', 'logger']
+    assert lagging(p) == (['recorder', 'logger'], 8)
+    realtime = plan(tmp_path, extra=(RECORDER,), mode='realtime')
+    assert participants(realtime) == ['recorder'] and lagging(realtime) == ([], 0)
+
+
+def test_a_lagging_participant_is_pinned_to_the_cpus_the_ring_does_not_use(tmp_path):
+    mine = sorted(os.sched_getaffinity(0))
+    p = plan(tmp_path, extra=(RECORDER,), cpus=(mine[0],))
+    node = ProcessSpec('sonar', ('true',))
+    assert cpus_for(node, p) == (mine[0],)
+    assert cpus_for(RECORDER, p) == (tuple(mine[1:]) or (mine[0],))
+    assert cpus_for(RECORDER, plan(tmp_path, extra=(RECORDER,))) is None  # no pinning asked
+
+
+@pytest.mark.parametrize('fields, says', [
+    (dict(participants=('mission',), lagging=('recorder',)), "['recorder'], which are not in"),
+    (dict(participants=('recorder',), lagging=('recorder',), lag=65), 'lockstep.lag must be 0..64'),
+])
+def test_bad_lockstep_settings_are_named(fields, says):
+    with pytest.raises(ValueError, match=says.replace('[', r'\[').replace(']', r'\]')):
+        LockstepParams(**fields)
+
+
+def test_stop_first_processes_are_stopped_and_reaped_before_the_others(tmp_path):
+    # each child notes when SIGINT reached it; the "recorder" takes 0.5 s to drain
+    script = ('import signal, sys, time\n'
+              'def bye(*_):\n'
+              '    open(sys.argv[1], "a").write(f"{sys.argv[2]} {time.monotonic()}\\n")\n'
+              '    time.sleep(float(sys.argv[3])); sys.exit(0)\n'
+              'signal.signal(signal.SIGINT, bye)\n'
+              'while True: time.sleep(0.05)\n')
+    log = tmp_path / 'order.txt'
+    specs = [ProcessSpec('node', (sys.executable, '-c', script, str(log), 'node', '0')),
+             ProcessSpec('recorder', (sys.executable, '-c', script, str(log), 'recorder', '0.5'),
+                         stop_first=True)]
+    children = [start(s, dict(os.environ), tmp_path) for s in specs]
+    time.sleep(0.5)
+    stop_all(children)
+    lines = [line.split() for line in log.read_text().splitlines()]
+    assert [name for name, _ in lines] == ['recorder', 'node']
+    assert float(lines[1][1]) - float(lines[0][1]) >= 0.45  # the node was signalled after the drain
+    assert all(ch.popen.returncode == 0 for ch in children)
