@@ -16,10 +16,11 @@ Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-
     /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
                                                  [--record [--recorder real|standin]] [--repeat N]
 
-``--record`` adds the recorder ``remus-sim run`` starts (an MCAP bag, a lockstep participant that
-acks once it holds every message of the step) to both the suite and the ring; ``--recorder
-standin`` uses this file's raw subscriber acking on the state instead. ``--cpu 0`` pins every
-process to CPU 0 (the launcher's ``cpus``). Both sides publish and take the per-step messages as
+``--record`` adds the recorder ``remus-sim run`` starts (an MCAP bag, a lagging lockstep
+participant that acks once it holds every message of the step; the dynamics, and the ring's,
+run at most 32 steps ahead of it) to both the suite and the ring; ``--recorder standin`` uses
+this file's raw subscriber acking on the state instead. ``--cpu 0`` pins every process to CPU 0
+and the recorder to the other CPUs (the launcher's ``cpus``). Both sides publish and take the per-step messages as
 hand-encoded CDR (:mod:`remus_msgs_py.cdr`), so the ring stays a fair baseline. ``--repeat N``
 keeps the fastest of N alternating runs of each side (the machine may be shared).
 """
@@ -37,6 +38,7 @@ import time
 from pathlib import Path
 
 ROLES = ('dynamics', 'sonar', 'autopilot', 'mission', 'recorder')
+RECORDER_LAG = 32  # as remus-sim run's (remus_mission.cli.record.RECORDER_LAG)
 
 
 # -- the bare ring (each role runs as its own process: bench_lockstep.py --role NAME) ----------
@@ -120,19 +122,28 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 self.odom.publish(odometry_cdr(ns, x, 1.5))
             if not skip or self.pose.get_subscription_count():
                 self.pose.publish(pose_cdr(ns, x))
-            self.pending = 3 if not skip else 2
+            self.pending = 2  # the rudder and the mission's ack; a recorder lags (below)
             self.last_send = time.monotonic()
 
         def on_rudder(self, data: bytes) -> None:
             self.on_answer(rudder_from_cdr(data)[0])
 
         def on_ack(self, data: bytes) -> None:
-            self.on_answer(ack_from_cdr(data)[0])
+            ns, name = ack_from_cdr(data)
+            if name == 'recorder':  # a lagging participant, as the suite's dynamics treats it
+                self.recorder_ns = max(getattr(self, 'recorder_ns', -1), ns)
+                self.on_answer(None)
+            else:
+                self.on_answer(ns)
 
-        def on_answer(self, ns: int) -> None:
-            if ns != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
-                return
-            self.pending -= 1
+        def on_answer(self, ns: int | None) -> None:
+            if ns is not None:
+                if ns != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
+                    return
+                self.pending -= 1
+            oldest = self.k - RECORDER_LAG
+            if not skip and oldest >= 0 and getattr(self, 'recorder_ns', -1) < c.stamp_ns(oldest * 0.0625):
+                return  # the recorder is more than the lag behind: its next ack comes back here
             if self.pending == 0:
                 self.k += 1
                 if self.k >= steps:
@@ -225,10 +236,12 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
         out = os.path.join(tmp, 'ring.json')
         procs = []
         pre = (lambda: os.sched_setaffinity(0, set(cpus))) if cpus else None
+        apart = sorted(os.sched_getaffinity(0) - set(cpus or ())) or cpus  # as the launcher's cpus_for
+        pre_apart = (lambda: os.sched_setaffinity(0, set(apart))) if cpus else None
         if record and recorder == 'real':
             for spec in real_recorder(scenario, Path(tmp)):
                 procs.append(subprocess.Popen(list(spec.argv), env=env_for(domain), start_new_session=True,
-                                              preexec_fn=pre, stdout=subprocess.DEVNULL,
+                                              preexec_fn=pre_apart, stdout=subprocess.DEVNULL,
                                               stderr=subprocess.DEVNULL))
         for role in (('recorder',) if record and recorder != 'real' else ()) + (
                 'mission', 'autopilot', 'sonar', 'dynamics'):
@@ -271,7 +284,7 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
             extra: tuple = tuple(real_recorder(scenario, run_dir))
         else:
             extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
-                                 participant='recorder'),) if record else ()
+                                 participant='recorder', lag=RECORDER_LAG, stop_first=True),) if record else ()
         result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
                                  cpus=tuple(cpus) if cpus else None))
         if not result.ok:
