@@ -24,6 +24,10 @@ NODE = textwrap.dedent('''
         def __init__(self):
             super().__init__('probe')
             self.pub = self.create_publisher(String, 'probe', 1)
+            self.create_subscription(String, 'probe', self.on_probe, 1)
+
+        def on_probe(self, msg):
+            raise NodeExit(5, 'stopped from a callback')
 
         def poll(self):
             how = sys.argv[1]
@@ -34,12 +38,15 @@ NODE = textwrap.dedent('''
                 raise NodeExit(4, 'done with code 4')
             elif how == 'bug':
                 raise RuntimeError('a real bug while the context is fine')
+            elif how == 'callback_exit' and self.pub.get_subscription_count():
+                self.pub.publish(String(data='stop'))
 
     sys.exit(spin_node(Probe, ['probe']))
 ''')
 
 
-@pytest.mark.parametrize('how, code', [('publish_after_shutdown', 0), ('node_exit', 4), ('bug', 1)])
+@pytest.mark.parametrize('how, code', [('publish_after_shutdown', 0), ('node_exit', 4), ('bug', 1),
+                                       ('callback_exit', 5)])
 def test_spin_node_exit_codes(domain, how, code):
     out = subprocess.run([sys.executable, '-c', NODE, how], capture_output=True, text=True,
                          timeout=60, env=ros_env(domain))
