@@ -77,6 +77,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                                          raw=True)
                 self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK), raw=True)
                 self.pending = 0
+                self.recorder_ns = -1  # newest state the (lagging) recorder acknowledged
                 self.started = False
                 self.t0 = 0.0
                 self.last_send = 0.0
@@ -131,7 +132,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
         def on_ack(self, data: bytes) -> None:
             ns, name = ack_from_cdr(data)
             if name == 'recorder':  # a lagging participant, as the suite's dynamics treats it
-                self.recorder_ns = max(getattr(self, 'recorder_ns', -1), ns)
+                self.recorder_ns = max(self.recorder_ns, ns)
                 self.on_answer(None)
             else:
                 self.on_answer(ns)
@@ -142,7 +143,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                     return
                 self.pending -= 1
             oldest = self.k - RECORDER_LAG
-            if not skip and oldest >= 0 and getattr(self, 'recorder_ns', -1) < c.stamp_ns(oldest * 0.0625):
+            if not skip and oldest >= 0 and self.recorder_ns < c.stamp_ns(oldest * 0.0625):
                 return  # the recorder is more than the lag behind: its next ack comes back here
             if self.pending == 0:
                 self.k += 1

@@ -4,7 +4,8 @@ No rclpy here; :mod:`remus_mission.recorder_node` does the ROS I/O and calls the
 
 * :class:`RecorderParams` (with :class:`LockstepParams`) is every recorder setting, built from ROS
   parameters with :func:`remus_msgs_py.params.build` so a bad value names its parameter.
-* :class:`TopicFilter` decides which topic names are recorded (a list, a regex, an exclusion).
+* :func:`recorded_topics` decides which topic names are recorded (a list, a regex, an exclusion:
+  a :class:`~remus_mission.topics.TopicFilter`, which the replay uses too).
 * :func:`stamp_rule` / :func:`read_stamp` read the sender's stamp straight out of the CDR bytes
   (first ``builtin_interfaces/Time`` or ``std_msgs/Header`` field; ``t`` of the contract's
   ``Float64MultiArray`` layouts), so the recorder never deserialises a message: that stamp is the
@@ -19,7 +20,6 @@ No rclpy here; :mod:`remus_mission.recorder_node` does the ROS I/O and calls the
 """
 from __future__ import annotations
 
-import re
 import struct
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field, replace
@@ -30,9 +30,10 @@ import remus_msgs_py.contract as c
 from remus_msgs_py.lockstep import ping_due
 
 from .bag import OfferedQos
+from .topics import TopicFilter
 
 __all__ = [
-    'LockstepParams', 'RecorderParams', 'TopicFilter', 'StampRule', 'stamp_rule', 'read_stamp',
+    'LockstepParams', 'RecorderParams', 'TopicFilter', 'recorded_topics', 'StampRule', 'stamp_rule', 'read_stamp',
     'read_array_t', 'read_frame_id', 'GatePlan', 'StepGate', 'gate_plan', 'gate_receive',
     'gate_expire', 'ack_key', 'join_topics', 'SequenceLedger', 'StreamCount', 'offered_from_spec',
 ]
@@ -120,32 +121,14 @@ class RecorderParams:
                 raise ValueError(f'{name} must be > 0 s, got {getattr(self, name)}')
         if self.chunk_size <= 0:
             raise ValueError(f'chunk_size must be > 0 bytes, got {self.chunk_size}')
-        for name in ('regex', 'exclude'):
-            try:
-                re.compile(getattr(self, name))
-            except re.error as exc:
-                raise ValueError(f'{name} {getattr(self, name)!r} is not a regular expression: '
-                                 f'{exc}') from None
+        recorded_topics(self)  # raises for a bad regex or exclude
         if not self.topics and not self.regex:
             raise ValueError('nothing to record: topics is empty and regex is not set')
 
 
-@dataclass(frozen=True)
-class TopicFilter:
-    """Which topic names are recorded (see :class:`RecorderParams`)."""
-
-    names: frozenset[str]
-    regex: str = ''
-    exclude: str = ''
-
-    @staticmethod
-    def of(params: RecorderParams) -> TopicFilter:
-        return TopicFilter(frozenset(params.topics), params.regex, params.exclude)
-
-    def __call__(self, topic: str) -> bool:
-        if self.exclude and re.fullmatch(self.exclude, topic):
-            return False
-        return topic in self.names or bool(self.regex and re.fullmatch(self.regex, topic))
+def recorded_topics(params: RecorderParams) -> TopicFilter:
+    """The :class:`~remus_mission.topics.TopicFilter` of ``params``."""
+    return TopicFilter(frozenset(params.topics), params.regex, params.exclude)
 
 
 # -- stamps straight from CDR ------------------------------------------------------------------

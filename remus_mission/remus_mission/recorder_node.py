@@ -45,7 +45,7 @@ from remus_msgs_py.qos import profile, topic_profile
 from remus_msgs_py.rosparams import flatten, unflatten
 
 from .bag import BagError, BagWriter, OfferedQos, message_definition
-from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, StepGate, TopicFilter,
+from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, StepGate, recorded_topics,
                        ack_key, gate_expire, gate_plan, gate_receive, join_topics,
                        offered_from_spec,
                        read_array_t, read_frame_id, read_stamp, stamp_rule)
@@ -138,7 +138,7 @@ class Recorder(Node):
             except OSError as exc:
                 raise ConfigError(p.scenario_file, '', f'cannot read scenario file '
                                   f'({exc.strerror})') from None
-        self._filter = TopicFilter.of(p)
+        self._filter = recorded_topics(p)
         self._writer = BagWriter(
             p.output, scenario_yaml=scenario, overwrite=p.overwrite, chunk_size=p.chunk_size,
             compression=p.compression,

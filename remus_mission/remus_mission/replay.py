@@ -16,7 +16,6 @@ autopilot needs). ``loop`` plays the selection again from the offset.
 """
 from __future__ import annotations
 
-import re
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from typing import NamedTuple
@@ -25,6 +24,7 @@ import remus_msgs_py.cdr as cdr
 import remus_msgs_py.contract as c
 
 from .bag import BagError, RawMessage, parse_offered_qos
+from .topics import TopicFilter
 
 __all__ = ['ReplayOptions', 'Selection', 'Step', 'clock_cdr', 'plan_steps', 'select_topics',
            'step_rank', 'parse_remaps', 'is_latched']
@@ -60,15 +60,15 @@ class ReplayOptions:
             raise ValueError(f'rate must be >= 0 (0: as fast as possible), got {self.rate}')
         if not self.start_offset >= 0.0:
             raise ValueError(f'start offset must be >= 0 s, got {self.start_offset}')
-        for name in ('regex', 'exclude'):
-            try:
-                re.compile(getattr(self, name))
-            except re.error as exc:
-                raise ValueError(f'{name} {getattr(self, name)!r} is not a regular expression: '
-                                 f'{exc}') from None
+        self.topic_filter()  # raises for a bad regex or exclude
         targets = [dst for _, dst in self.remap]
         if len(set(targets)) != len(targets):
             raise ValueError(f'remap sends two topics to one name: {sorted(targets)}')
+
+
+    def topic_filter(self) -> TopicFilter:
+        """``topics``, ``regex`` and ``exclude`` as a :class:`~remus_mission.topics.TopicFilter`."""
+        return TopicFilter(frozenset(self.topics), self.regex, self.exclude)
 
 
 class Selection(NamedTuple):
@@ -98,14 +98,14 @@ def select_topics(recorded: Sequence[tuple[str, str, str]], options: ReplayOptio
     not hold are reported as skipped too, so a typo is visible.
     """
     known = frozenset(playable)
+    pick = options.topic_filter()
+    every = not options.topics and not options.regex
     play, skipped = [], []
     names = {name for name, _, _ in recorded}
     for name, type_name, encoding in recorded:
-        chosen = (not options.topics and not options.regex) or name in options.topics or bool(
-            options.regex and re.fullmatch(options.regex, name))
-        if not chosen:
+        if not (every or pick.selected(name)):
             skipped.append((name, 'not selected'))
-        elif options.exclude and re.fullmatch(options.exclude, name):
+        elif pick.excluded(name):
             skipped.append((name, 'excluded'))
         elif encoding != 'cdr':
             skipped.append((name, f'message encoding {encoding!r}, not cdr'))
