@@ -128,7 +128,7 @@ class DynamicsNode(Node):
         self.lagging_names = frozenset(ls.lagging)
         self.participants = frozenset(ls.participants) - self.lagging_names  # every step
         self.lagging = Lagging.start(self.lagging_names)
-        self.held_by_lagging = 0  # steps that waited for a lagging participant to catch up
+        self.held_by_lagging = 0  # times a step was held for a lagging participant to catch up
 
         self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
         self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
