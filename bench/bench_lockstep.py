@@ -15,6 +15,7 @@ Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-
 
     /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
                                                  [--record [--recorder real|standin]] [--repeat N]
+                                                 [--clock-period S]
 
 ``--record`` adds the recorder ``remus-sim run`` starts (an MCAP bag, a lagging lockstep
 participant that acks once it holds every message of the step; the dynamics, and the ring's,
@@ -23,6 +24,8 @@ this file's raw subscriber acking on the state instead. ``--cpu 0`` pins every p
 and the recorder to the other CPUs (the launcher's ``cpus``). Both sides publish and take the per-step messages as
 hand-encoded CDR (:mod:`remus_msgs_py.cdr`), so the ring stays a fair baseline. ``--repeat N``
 keeps the fastest of N alternating runs of each side (the machine may be shared).
+``--clock-period S`` sets the simulated time between /clock messages on both sides (default:
+``remus-sim run``'s lockstep default, :data:`remus_mission.launch.orchestrate.CLOCK_PERIOD`).
 """
 from __future__ import annotations
 
@@ -43,7 +46,7 @@ RECORDER_LAG = 32  # as remus-sim run's (remus_mission.cli.record.RECORDER_LAG)
 
 # -- the bare ring (each role runs as its own process: bench_lockstep.py --role NAME) ----------
 
-def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
+def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_every: int = 1) -> int:
     import numpy as np
     from rclpy.node import Node
 
@@ -77,6 +80,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                                          raw=True)
                 self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK), raw=True)
                 self.pending = 0
+                self.done = False
                 self.recorder_ns = -1  # newest state the (lagging) recorder acknowledged
                 self.started = False
                 self.t0 = 0.0
@@ -117,7 +121,8 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
         def send(self) -> None:
             t = self.k * 0.0625
             ns = c.stamp_ns(t)
-            self.clock.publish(clock_cdr(ns))
+            if self.k % clock_every == 0:  # as the suite's clock_period
+                self.clock.publish(clock_cdr(ns))
             self.ned.publish(state_ned_cdr(t, x))
             if not skip or self.odom.get_subscription_count():  # as the suite's skip_unsubscribed
                 self.odom.publish(odometry_cdr(ns, x, 1.5))
@@ -138,6 +143,8 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 self.on_answer(ns)
 
         def on_answer(self, ns: int | None) -> None:
+            if self.done:
+                return
             if ns is not None:
                 if ns != c.stamp_ns(self.k * 0.0625) or self.pending == 0:
                     return
@@ -150,7 +157,8 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
                 if self.k >= steps:
                     wall = time.monotonic() - self.t0
                     Path(out).write_text(json.dumps({'steps': self.k, 'wall': wall}))
-                    raise NodeExit(0, f'ring: {self.k} steps in {wall:.3f} s')
+                    self.done = True  # poll ends the process (an exit from a callback logs FATAL)
+                    return
                 self.send()
 
         # sonar / autopilot / mission
@@ -194,6 +202,8 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True) -> int:
         def poll(self) -> None:
             if role != 'dynamics':
                 return
+            if self.done:
+                raise NodeExit(0, f'ring: {self.k} steps')
             now = time.monotonic()
             if not self.started:
                 if (self.ned.get_subscription_count() >= (3 if skip else 4) and self.count_publishers(c.RUDDER.name) >= 1
@@ -232,7 +242,8 @@ def real_recorder(scenario: str, run_dir: Path) -> list:
 
 
 def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = False,
-             recorder: str = 'standin', scenario: str = 'appendix_a') -> dict[str, float]:
+             recorder: str = 'standin', scenario: str = 'appendix_a', clock_every: int = 1
+             ) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'ring.json')
         procs = []
@@ -247,7 +258,8 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
         for role in (('recorder',) if record and recorder != 'real' else ()) + (
                 'mission', 'autopilot', 'sonar', 'dynamics'):
             procs.append(subprocess.Popen([sys.executable, __file__, '--role', role, '--steps', str(steps),
-                                           '--out', out, *(['--record'] if record else [])],
+                                           '--out', out, '--clock-every', str(clock_every),
+                                           *(['--record'] if record else [])],
                                           env=env_for(domain), start_new_session=True,
                                           preexec_fn=pre))
         try:
@@ -270,7 +282,7 @@ _STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
 
 
 def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
-              recorder: str = 'standin') -> dict[str, float]:
+              recorder: str = 'standin', clock_period: float | None = None) -> dict[str, float]:
     """The suite through the launcher's Python API (what ``remus-sim run`` calls); with ``record``
     a recorder stand-in (this file's ``recorder`` role: every contract topic, raw) is an extra
     lockstep participant, as the real recorder will be."""
@@ -287,7 +299,7 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
             extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
                                  participant='recorder', lag=RECORDER_LAG, stop_first=True),) if record else ()
         result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
-                                 cpus=tuple(cpus) if cpus else None))
+                                 cpus=tuple(cpus) if cpus else None, clock_period=clock_period))
         if not result.ok:
             raise SystemExit(f'suite run failed: {result.message}\n' + (run_dir / 'dynamics.log').read_text()[-2000:])
         start = stop = None
@@ -324,17 +336,26 @@ def main() -> int:
     ap.add_argument('--repeat', type=int, default=1,
                     help='measure each side N times, alternating, and keep the fastest (other load '
                          'on the machine only ever slows a run down)')
+    ap.add_argument('--clock-period', type=float, default=None, metavar='S',
+                    help="simulated seconds between /clock messages in both (default: remus-sim "
+                         "run's lockstep default)")
+    ap.add_argument('--clock-every', type=int, default=1, help=argparse.SUPPRESS)  # a ring role's
     ap.add_argument('--only', choices=('ring', 'suite'), default=None, help='measure one side only')
     a = ap.parse_args()
     if a.role:
-        return ring_role(a.role, a.steps, a.out, not a.record)
+        return ring_role(a.role, a.steps, a.out, not a.record, a.clock_every)
+    from remus_mission.launch.orchestrate import CLOCK_PERIOD
+    clock_period = CLOCK_PERIOD['lockstep'] if a.clock_period is None else a.clock_period
+    clock_every = max(1, round(clock_period / 0.0625))  # the ring steps at the suite's dt
     rings, suites = [], []
     print(f'load average before: {os.getloadavg()[0]:.2f}', file=sys.stderr)
     for _ in range(max(1, a.repeat)):
         if a.only != 'suite':
-            rings.append(run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario))
+            rings.append(run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario,
+                                  clock_every))
         if a.only != 'ring':
-            suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder))
+            suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder,
+                                    clock_period))
     best = lambda runs: max(runs, key=lambda r: r['steps_per_s'])  # noqa: E731
     if a.only == 'ring':
         ring = best(rings)
@@ -355,6 +376,7 @@ def main() -> int:
           f"{suite['rtf']:.1f}x real time ({a.scenario}; launcher wall incl. start/stop {suite['launcher_wall']:.1f} s)")
     print(f"ratio suite / bare ring = {ratio:.3f}  (goal >= 0.90); real-time factor goal >= 50x")
     print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu, 'record': a.record,
+                      'clock_period': clock_period,
                       'recorder': a.recorder if a.record else None}))
     return 0
 

@@ -1,7 +1,8 @@
 """``remus-dynamics``: integrates the steering model on rudder commands; owns simulation time.
 
-Publishes, per step i (stamp t_i = i dt): ``/clock``, the lossless NED state, the REP-105
-Odometry and the viewer pose (names and QoS from :mod:`remus_msgs_py.contract`). Two modes:
+Publishes, per step i (stamp t_i = i dt): the lossless NED state, the REP-105 Odometry and the
+viewer pose, and ``/clock`` before them on every step or, with ``clock_period``, once per that
+much simulated time (names and QoS from :mod:`remus_msgs_py.contract`). Two modes:
 
 * ``lockstep``: state i+1 is computed only once the rudder answering state i and an ack from
   every name in ``lockstep.participants`` are in (:mod:`remus_msgs_py.lockstep`); deterministic.
@@ -97,11 +98,25 @@ class RunParams:
     current: CurrentParams = CurrentParams()
     lockstep: LockstepParams = LockstepParams()
     publish_clock: bool = True
+    clock_period: float = 0.0
     skip_unsubscribed: bool = True
 
     def __post_init__(self) -> None:
         if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
             raise ValueError(f'dt, duration and rate must be > 0, got {self.dt}, {self.duration}, {self.rate}')
+        if not self.clock_period >= 0.0:
+            raise ValueError(f'clock_period must be >= 0 s (0: every step), got {self.clock_period}')
+
+    @property
+    def clock_every(self) -> int:
+        """Steps between /clock messages: ``clock_period`` in whole steps, at least one.
+
+        /clock sets every ``use_sim_time`` node's clock; no lockstep participant needs it (each
+        answers the stamped state), and each /clock costs a delivery to every node, about a
+        quarter of a lockstep step's middleware work (docs/performance.md). A simulator's
+        clock may be coarser than its step: Gazebo's ROS bridge publishes it at 10 Hz.
+        """
+        return max(1, int(round(self.clock_period / self.dt)))
 
 
 class DynamicsNode(Node):
@@ -120,6 +135,7 @@ class DynamicsNode(Node):
         self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
                                     current=self.current)
         self.steps = int(math.floor(self.p.duration / self.p.dt + 1e-9))
+        self.clock_every = self.p.clock_every
         s = self.p.start
         self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
         self.memory: Any = None
@@ -158,7 +174,8 @@ class DynamicsNode(Node):
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
             + (f', ack participants {sorted(self.participants)}' if self.participants else '')
             + (f', lagging up to {ls.lag} steps: {sorted(self.lagging_names)}' if ls.lagging else '')
-            + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else ''))
+            + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else '')
+            + (f', /clock every {self.clock_every} steps' if self.clock_every > 1 else ''))
 
     # -- publishing ----------------------------------------------------------------------
 
@@ -174,7 +191,7 @@ class DynamicsNode(Node):
         """
         t = self.t()
         ns = c.stamp_ns(t)
-        if self.p.publish_clock:
+        if self.p.publish_clock and self.step % self.clock_every == 0:
             self.clock_pub.publish(clock_cdr(ns))
         self.ned_pub.publish(state_ned_cdr(t, self.x))
         skip = self.p.skip_unsubscribed

@@ -2,7 +2,8 @@
 
 Messages are taken as serialised CDR bytes and written unchanged (:mod:`remus_mission.bag`);
 the publish time is the sender's stamp read from those bytes, the log time that stamp too (or,
-for an unstamped message, the latest ``/clock`` the recorder has received) with ``use_sim_time``,
+for an unstamped message, the simulation time of the latest ``/clock`` or state the recorder
+has received) with ``use_sim_time``,
 the default in ``remus-sim run``, else the system time.
 
 Nothing is lost, by construction:
@@ -11,8 +12,8 @@ Nothing is lost, by construction:
   received stays queued until the recorder takes it;
 * the recorder takes messages with its own wait-set loop (about 8x the rate of rclpy's
   ``SingleThreadedExecutor``, see ``bench/bench_recorder.py``), a whole batch per wake-up,
-  merged in DDS receive order so each message is stamped with the ``/clock`` current when it
-  arrived;
+  merged in DDS receive order so an unstamped message gets the simulation time current when
+  it arrived;
 * in lockstep (``lockstep.name`` set and listed in the dynamics' ``lockstep.participants``) it
   acknowledges state x_i only after it holds every message of step i it expects
   (:class:`remus_mission.recorder.StepGate`), so no publisher can get more than one step ahead
@@ -56,6 +57,9 @@ NODE_NAME = 'remus_recorder'
 SUMMARY_RECORD = 'remus_recorder'
 """MCAP metadata record written at close: per-writer counts and sequence gaps."""
 _GRAPH_POLL_S = 0.5
+_TIME_SOURCES = frozenset((c.CLOCK.name, c.STATE_NED.name, c.STATE.name))
+"""Whose stamps set the recorder's simulation time for unstamped messages: /clock and the
+dynamics' states (the dynamics may publish /clock less often than a state)."""
 _JOIN_SETTLE_S = 0.2
 
 
@@ -274,12 +278,10 @@ class Recorder(Node):
         return len(batch)
 
     def _process(self, feed: _Feed, data: bytes, seq: int | None) -> None:
-        if feed.topic == c.CLOCK.name:
-            now = read_stamp('time', data)
-            if now is not None:
-                self._now_ns = now
         stamp = read_stamp(feed.rule, data)
-        if self._sim_time:  # the simulation time the message belongs to: its stamp, else /clock
+        if stamp is not None and feed.topic in _TIME_SOURCES:
+            self._now_ns = stamp
+        if self._sim_time:  # the simulation time the message belongs to: its stamp, else now
             log_ns = stamp if stamp is not None else self._now_ns
         else:
             log_ns = time.time_ns()

@@ -42,8 +42,9 @@ class ReplayOptions:
     ``rate`` is the speed factor (0: as fast as possible); ``start_offset`` [s] is skipped from
     the start of the bag; ``topics`` (exact names) and ``regex`` (``re.fullmatch``) select topics
     (neither given: all), ``exclude`` (``re.fullmatch``) removes some; ``remap`` renames
-    ``(recorded, published)``; ``clock`` drives ``/clock`` from the bag (the recorded ``/clock``
-    when it is selected, else one Clock per step at its log time).
+    ``(recorded, published)``; ``clock`` drives ``/clock`` from the bag: the recorded ``/clock``
+    when it is selected, and one Clock at its log time for every step without one (the
+    dynamics may publish /clock only once per ``clock_period``).
     """
 
     rate: float = 1.0
@@ -157,6 +158,7 @@ def plan_steps(messages: Iterable[RawMessage], options: ReplayOptions, *, first_
     their last message before the offset, played in the first step."""
     offset_ns = first_ns + int(round(options.start_offset * 1e9))
     keep = frozenset(latched)
+    clock_played = dict(options.remap).get(c.CLOCK.name, c.CLOCK.name) == c.CLOCK.name
     held: dict[str, RawMessage] = {}
     group: list[RawMessage] = []
     start_ns: int | None = None
@@ -167,7 +169,7 @@ def plan_steps(messages: Iterable[RawMessage], options: ReplayOptions, *, first_
         if start_ns is None:
             start_ns = log_ns
         ordered = sorted(batch, key=lambda m: step_rank(m.topic))
-        has_clock = any(m.topic == c.CLOCK.name for m in ordered)
+        has_clock = clock_played and any(m.topic == c.CLOCK.name for m in ordered)
         due = (log_ns - start_ns) / 1e9 / options.rate if options.rate > 0.0 else 0.0
         return Step(due, log_ns, tuple((m.topic, m.data, m.publish_time_ns) for m in ordered),
                     None if has_clock or not options.clock else clock_cdr(log_ns))

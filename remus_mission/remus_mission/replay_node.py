@@ -94,11 +94,14 @@ class Player(Node):
             out = self.remap.get(name, name)
             self.pubs[name] = self.create_publisher(message_class(type_name), out, _qos(qos))
             self.report.published[out] = 0
-        self.clock_pub = None
-        if options.clock and c.CLOCK.name not in self.pubs:
-            from rosgraph_msgs.msg import Clock
-            self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
-            self.report.published[c.CLOCK.name] = 0
+        self.clock_pub = None  # for the steps without a recorded /clock
+        if options.clock:
+            self.clock_pub = self.pubs.get(c.CLOCK.name) if self.remap.get(
+                c.CLOCK.name, c.CLOCK.name) == c.CLOCK.name else None
+            if self.clock_pub is None:
+                from rosgraph_msgs.msg import Clock
+                self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
+                self.report.published[c.CLOCK.name] = 0
         self.wait_for = wait_for
         self.answer_to = answer_to
         self.wait_timeout = wait_timeout

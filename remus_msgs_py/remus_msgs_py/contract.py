@@ -97,7 +97,8 @@ active 0-based waypoint; ``waypoints`` N; ``t`` [s] of the state that caused the
 ``reason`` free text (why it aborted)."""
 
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', CLOCK_QOS, '', 'remus-dynamics',
-              'Simulation time, published before each state; every other node runs use_sim_time.')
+              'Simulation time, published before a state: every state, or once per the dynamics\' '
+              'clock_period of simulated time; every other node runs use_sim_time.')
 STATE = Topic('/remus/state', 'nav_msgs/msg/Odometry', STREAM, FRAME_MAP, 'remus-dynamics',
               'Vehicle state, REP-105: pose of base_link in map (ENU position [m], yaw from east, '
               'counter-clockwise); twist in base_link (FLU, over ground [m/s, rad/s]). '

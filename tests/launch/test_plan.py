@@ -9,8 +9,10 @@ from pathlib import Path
 
 import pytest
 
-from remus_dynamics.node import LockstepParams
-from remus_mission.launch.orchestrate import RunPlan, cpus_for, lagging, participants
+import yaml
+
+from remus_dynamics.node import LockstepParams, RunParams
+from remus_mission.launch.orchestrate import RunPlan, cpus_for, lagging, node_specs, participants
 from remus_mission.launch.procs import ProcessSpec, start, stop_all
 from remus_mission.scenario import find_scenario, load_scenario
 
@@ -37,6 +39,26 @@ def test_a_lagging_participant_is_pinned_to_the_cpus_the_ring_does_not_use(tmp_p
     assert cpus_for(node, p) == (mine[0],)
     assert cpus_for(RECORDER, p) == (tuple(mine[1:]) or (mine[0],))
     assert cpus_for(RECORDER, plan(tmp_path, extra=(RECORDER,))) is None  # no pinning asked
+
+
+def dynamics_params(p: RunPlan) -> dict:
+    node_specs(p)
+    return yaml.safe_load((p.run_dir / 'dynamics.params.yaml').read_text())['/**']['ros__parameters']
+
+
+def test_clock_period_defaults_per_mode_and_an_explicit_one_is_passed_on(tmp_path):
+    assert dynamics_params(plan(tmp_path))['clock_period'] == 1.0  # lockstep
+    assert dynamics_params(plan(tmp_path, mode='realtime'))['clock_period'] == 0.0
+    assert dynamics_params(plan(tmp_path, clock_period=0.25))['clock_period'] == 0.25
+
+
+def test_the_clock_period_is_rounded_to_whole_steps_of_at_least_one():
+    assert RunParams(dt=0.0625, clock_period=1.0).clock_every == 16
+    assert RunParams(dt=0.0625, clock_period=0.1).clock_every == 2
+    assert RunParams(dt=0.0625, clock_period=0.0).clock_every == 1
+    assert RunParams(dt=0.0625, clock_period=0.01).clock_every == 1
+    with pytest.raises(ValueError, match='clock_period must be >= 0 s'):
+        RunParams(clock_period=-1.0)
 
 
 @pytest.mark.parametrize('fields, says', [

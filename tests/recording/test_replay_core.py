@@ -65,6 +65,15 @@ def test_steps_are_due_at_their_log_time_over_the_rate_with_a_clock_each():
     assert [s.due for s in fast] == [0.0] * 4 and all(s.clock is None for s in fast)
 
 
+def test_steps_between_recorded_clocks_get_a_clock_of_their_own_unless_it_is_remapped_away():
+    # the dynamics published /clock with every fourth state (clock_period)
+    recorded = [m for i in range(8) for m in step(i, ('/clock',) * (i % 4 == 0) + ('/remus/state/ned',))]
+    steps = list(plan_steps(recorded, ReplayOptions(), first_ns=0))
+    assert [s.clock for s in steps] == [None if i % 4 == 0 else clock_cdr(i * DT) for i in range(8)]
+    away = list(plan_steps(recorded, ReplayOptions(remap=(('/clock', '/bag/clock'),)), first_ns=0))
+    assert [s.clock for s in away] == [clock_cdr(i * DT) for i in range(8)]
+
+
 def test_an_offset_skips_data_but_keeps_the_last_latched_message():
     recorded = [msg('/remus/mission/path', 0, b'old'), msg('/remus/mission/path', DT, b'new')]
     recorded += [m for i in range(16) for m in step(i, ('/remus/state/ned',))]

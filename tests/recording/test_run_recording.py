@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
@@ -27,8 +28,9 @@ from .conftest import BIN, DATA, recorder, sim, start, stop
 
 SCENARIO = DATA / 'short_avoid.yaml'
 DT = 0.0625
-PER_STEP = (c.CLOCK.name, c.STATE_NED.name, c.STATE.name, c.POSE.name, c.POINTS.name,
-            c.SCAN.name, c.DEBUG.name, c.RUDDER.name)
+PER_STEP = (c.STATE_NED.name, c.STATE.name, c.POSE.name, c.POINTS.name, c.SCAN.name,
+            c.DEBUG.name, c.RUDDER.name)
+STAMPED = (c.CLOCK.name, *PER_STEP)  # /clock: with every state or once per clock_period
 RUDDER_INPUTS = (c.CLOCK.name, c.STATE_NED.name, c.POINTS.name, c.PATH.name)
 
 
@@ -51,6 +53,12 @@ def realtime_run(tmp_path_factory) -> Path:
     return tmp
 
 
+def clock_every(run_dir: Path) -> int:
+    """The dynamics' steps between /clock messages, from the parameters the launcher gave it."""
+    params = yaml.safe_load((run_dir / 'dynamics.params.yaml').read_text())['/**']['ros__parameters']
+    return max(1, round(params['clock_period'] / params['dt']))
+
+
 def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object]]:
     """Every state of the run has every per-step message, every writer's sequence numbers run
     1..n without a gap, both independent readers decode every message."""
@@ -59,15 +67,17 @@ def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object
     decoded = decode_with_mcap_ros2(bag)
     stamps: dict[str, set[int]] = defaultdict(set)
     for topic, log_ns, publish_ns, msg in decoded:
-        if topic in PER_STEP:
+        if topic in STAMPED:
             stamps[topic].add(stamp_ns(msg))
             assert publish_ns == stamp_ns(msg), topic
     published = stamps[c.STATE_NED.name]  # realtime: a few states past the end, until stopped
     assert published == {c.stamp_ns(i * DT) for i in range(len(published))} >= expected
     for topic in PER_STEP:
         assert expected <= stamps[topic] <= published, topic
-    for topic in (c.CLOCK.name, c.STATE.name, c.POSE.name):
+    for topic in (c.STATE.name, c.POSE.name):
         assert stamps[topic] == published, topic
+    every = clock_every(run_dir)  # /clock goes out with every state or once per clock_period
+    assert stamps[c.CLOCK.name] == {ns for i, ns in enumerate(sorted(published)) if i % every == 0}
     for stream, counts in ledger(bag).items():
         assert counts['first_seq'] == 1 and counts['missing'] == 0, stream
         assert counts['count'] >= counts['last_seq'], stream  # >: a transient-local re-delivery
@@ -80,9 +90,12 @@ def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object
 def test_a_lockstep_run_is_recorded_completely_with_sim_times_and_its_scenario(lockstep_run):
     bag = lockstep_run / 'run.mcap'
     decoded = check_complete(bag, lockstep_run)
+    assert clock_every(lockstep_run) > 1  # lockstep's default: /clock once per simulated second
     for topic, log_ns, publish_ns, msg in decoded:
-        if topic in PER_STEP:  # the recorder holds every message of step i before acking it
+        if topic in STAMPED:  # the recorder holds every message of step i before acking it
             assert log_ns == publish_ns, topic
+        if topic == c.STATUS.name:  # unstamped: logged at the state that caused it, not a /clock
+            assert log_ns == c.stamp_ns(float({v.key: v.value for v in msg.values}['t'])), msg
     info = bag_info(bag)
     assert info.scenario == (lockstep_run / 'scenario.yaml').read_text()
     assert info.remus_metadata['version'] == remus_version()
@@ -96,6 +109,7 @@ def test_a_lockstep_run_is_recorded_completely_with_sim_times_and_its_scenario(l
 def test_a_realtime_run_at_20x_is_recorded_completely(realtime_run):
     run_dir = realtime_run / 'realtime'
     assert not (run_dir / 'run.mcap').exists()
+    assert clock_every(run_dir) == 1  # realtime's default: /clock with every state
     check_complete(realtime_run / 'rt.mcap', run_dir)
 
 

@@ -55,6 +55,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--cpu', type=int, action='append', default=None, metavar='N',
                         help='pin every node to CPU N (repeatable; default: no pinning); a lagging '
                              'participant (the recorder in lockstep) goes to the other CPUs, if any')
+    parser.add_argument('--clock-period', type=float, default=None, metavar='S',
+                        help='simulated seconds between /clock messages, 0 = every step (default: '
+                             '1 in lockstep, where every node answers stamped states, 0 in realtime)')
     parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
                         help='fail the run after S wall-clock seconds')
     parser.add_argument('--remap', action='append', default=[], metavar='NODE:FROM:=TO',
@@ -86,6 +89,8 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f'--rate must be > 0, got {args.rate}')
     if args.timeout <= 0.0:
         raise UsageError(f'--timeout must be > 0 s, got {args.timeout}')
+    if args.clock_period is not None and not args.clock_period >= 0.0:
+        raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
     try:
@@ -104,7 +109,7 @@ def main(args: argparse.Namespace) -> int:
     plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
                    rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
                    cpus=tuple(args.cpu) if args.cpu else None, wall_limit=args.wall_limit,
-                   node_args=node_args)
+                   node_args=node_args, clock_period=args.clock_period)
     tty = sys.stderr.isatty()
     if not args.json:
         print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'

@@ -25,7 +25,7 @@ Mode = Literal['lockstep', 'realtime']
 def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mode, rate: float,
                     participants: Sequence[str], timeout: float,
                     lagging: tuple[Sequence[str], int] = ((), 0),
-                    own_autopilot: bool = True) -> dict[str, dict[str, Any]]:
+                    own_autopilot: bool = True, clock_period: float = 0.0) -> dict[str, dict[str, Any]]:
     """Nested parameter mappings for each node in :data:`NODE_NAMES`.
 
     ``participants`` are the lockstep ack names the dynamics waits for (the mission node's
@@ -33,13 +33,14 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
     timeout (the autopilot's contacts timeout is half of it, so it reports first). ``lagging``
     names the participants that may fall behind and by how many steps.
     ``own_autopilot`` False (a foreign autopilot) stops the mission node waiting for the debug topic.
+    ``clock_period`` [s] is the simulated time between /clock messages (0: every step).
     """
     vehicle = to_mapping(s.vehicle)
     pts = s.points
     return {
         'dynamics': {
             'vehicle': vehicle, 'dynamics': to_mapping(s.dynamics),
-            'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate,
+            'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate, 'clock_period': clock_period,
             'silence_timeout': timeout, 'skip_unsubscribed': set(participants) <= {'mission'},
             'start': to_mapping(s.start), 'current': to_mapping(s.current),
             'lockstep': {'participants': list(participants), 'lagging': list(lagging[0]),

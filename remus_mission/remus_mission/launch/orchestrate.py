@@ -24,9 +24,14 @@ from ..scenario import Scenario, resolved_mapping
 from .node_params import NODE_NAMES, node_parameters, write_params_files
 from .procs import Child, ProcessSpec, child_env, start, stop_all, tail
 
-__all__ = ['RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs', 'summarize_run']
+__all__ = ['CLOCK_PERIOD', 'RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs', 'summarize_run']
 
 Mode = Literal['lockstep', 'realtime']
+
+CLOCK_PERIOD: dict[Mode, float] = {'lockstep': 1.0, 'realtime': 0.0}
+"""Default simulated seconds between /clock messages (0: every step). In lockstep every node
+answers stamped states and /clock only sets the node clocks (logs, tools), so once per simulated
+second; in realtime an onboard autopilot may run timers on the sim clock, so every step."""
 
 
 @dataclass(frozen=True)
@@ -34,7 +39,8 @@ class RunPlan:
     """What to run. ``nodes`` are the suite's nodes to start (a subset of NODE_NAMES); ``extra``
     are further processes (the recorder, a user's replacement node) whose ``participant`` names
     the dynamics waits for in lockstep. ``cpus`` pins every child; ``wall_limit`` [s] fails a
-    run that takes longer."""
+    run that takes longer. ``clock_period`` [s of simulated time] between /clock messages, None
+    for the mode's :data:`CLOCK_PERIOD`."""
 
     scenario: Scenario
     run_dir: Path
@@ -47,6 +53,7 @@ class RunPlan:
     cpus: tuple[int, ...] | None = None
     wall_limit: float | None = None
     node_args: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    clock_period: float | None = None
 
 
 @dataclass(frozen=True)
@@ -113,7 +120,9 @@ def node_specs(plan: RunPlan) -> list[ProcessSpec]:
                              encoding='utf-8')
     params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
                              mode=plan.mode, rate=plan.rate, participants=participants(plan),
-                             lagging=lagging(plan), timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes)
+                             lagging=lagging(plan), timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes,
+                             clock_period=CLOCK_PERIOD[plan.mode] if plan.clock_period is None
+                             else plan.clock_period)
     files = write_params_files(params, plan.run_dir)
     order = [n for n in ('mission', 'autopilot', 'sonar', 'dynamics') if n in plan.nodes]
     return [ProcessSpec(n, (console_command(f'remus-{n}'), '--ros-args', '--params-file', str(files[n]),
