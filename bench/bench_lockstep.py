@@ -46,7 +46,7 @@ RECORDER_LAG = 32  # as remus-sim run's (remus_mission.cli.record.RECORDER_LAG)
 
 # -- the bare ring (each role runs as its own process: bench_lockstep.py --role NAME) ----------
 
-def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_every: int = 1) -> int:
+def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_interval: float = 0.0) -> int:
     import numpy as np
     from rclpy.node import Node
 
@@ -55,6 +55,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_every: i
                                        debug_from_cdr, laserscan_cdr, odometry_cdr, pointcloud_cdr,
                                        pose_cdr, rudder_cdr, rudder_from_cdr, state_from_ned_cdr,
                                        state_ned_cdr)
+    from remus_msgs_py.lockstep import clock_due
     from remus_msgs_py.nodes import NodeExit, spin_node
     from remus_msgs_py.qos import topic_profile
     from geometry_msgs.msg import PoseStamped
@@ -121,7 +122,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_every: i
         def send(self) -> None:
             t = self.k * 0.0625
             ns = c.stamp_ns(t)
-            if self.k % clock_every == 0:  # as the suite's clock_period
+            if clock_due(t, clock_interval):  # as the suite's clock_period
                 self.clock.publish(clock_cdr(ns))
             self.ned.publish(state_ned_cdr(t, x))
             if not skip or self.odom.get_subscription_count():  # as the suite's skip_unsubscribed
@@ -242,7 +243,7 @@ def real_recorder(scenario: str, run_dir: Path) -> list:
 
 
 def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = False,
-             recorder: str = 'standin', scenario: str = 'appendix_a', clock_every: int = 1
+             recorder: str = 'standin', scenario: str = 'appendix_a', clock_interval: float = 0.0
              ) -> dict[str, float]:
     with tempfile.TemporaryDirectory() as tmp:
         out = os.path.join(tmp, 'ring.json')
@@ -258,7 +259,7 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
         for role in (('recorder',) if record and recorder != 'real' else ()) + (
                 'mission', 'autopilot', 'sonar', 'dynamics'):
             procs.append(subprocess.Popen([sys.executable, __file__, '--role', role, '--steps', str(steps),
-                                           '--out', out, '--clock-every', str(clock_every),
+                                           '--out', out, '--clock-interval', str(clock_interval),
                                            *(['--record'] if record else [])],
                                           env=env_for(domain), start_new_session=True,
                                           preexec_fn=pre))
@@ -339,20 +340,21 @@ def main() -> int:
     ap.add_argument('--clock-period', type=float, default=None, metavar='S',
                     help="simulated seconds between /clock messages in both (default: remus-sim "
                          "run's lockstep default)")
-    ap.add_argument('--clock-every', type=int, default=1, help=argparse.SUPPRESS)  # a ring role's
+    ap.add_argument('--clock-interval', type=float, default=0.0, help=argparse.SUPPRESS)  # a ring role's
     ap.add_argument('--only', choices=('ring', 'suite'), default=None, help='measure one side only')
     a = ap.parse_args()
     if a.role:
-        return ring_role(a.role, a.steps, a.out, not a.record, a.clock_every)
-    from remus_mission.launch.orchestrate import CLOCK_PERIOD
-    clock_period = CLOCK_PERIOD['lockstep'] if a.clock_period is None else a.clock_period
-    clock_every = max(1, round(clock_period / 0.0625))  # the ring steps at the suite's dt
+        return ring_role(a.role, a.steps, a.out, not a.record, a.clock_interval)
+    from remus_mission.launch.orchestrate import run_clock_period
+    from remus_msgs_py.lockstep import clock_interval
+    clock_period = run_clock_period('lockstep', a.clock_period)
+    interval = clock_interval(clock_period, 0.0625)  # the ring steps at the suite's dt
     rings, suites = [], []
     print(f'load average before: {os.getloadavg()[0]:.2f}', file=sys.stderr)
     for _ in range(max(1, a.repeat)):
         if a.only != 'suite':
             rings.append(run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario,
-                                  clock_every))
+                                  interval))
         if a.only != 'ring':
             suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder,
                                     clock_period))

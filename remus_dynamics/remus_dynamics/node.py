@@ -26,7 +26,7 @@ from rclpy.node import Node
 from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
                                    rudder_from_cdr, state_ned_cdr, status_from_msg)
-from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging
+from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging, clock_due, clock_interval
 from remus_msgs_py.nodes import BadMessages, NodeExit, spin_node
 from remus_msgs_py.params import build, to_mapping
 from remus_msgs_py.qos import topic_profile
@@ -108,15 +108,15 @@ class RunParams:
             raise ValueError(f'clock_period must be >= 0 s (0: every step), got {self.clock_period}')
 
     @property
-    def clock_every(self) -> int:
-        """Steps between /clock messages: ``clock_period`` in whole steps, at least one.
+    def clock_interval(self) -> float:
+        """Simulated time [s] between /clock messages: ``clock_period`` in whole steps, >= 1.
 
         /clock sets every ``use_sim_time`` node's clock; no lockstep participant needs it (each
         answers the stamped state), and each /clock costs a delivery to every node, about a
         quarter of a lockstep step's middleware work (docs/performance.md). A simulator's
         clock may be coarser than its step: Gazebo's ROS bridge publishes it at 10 Hz.
         """
-        return max(1, int(round(self.clock_period / self.dt)))
+        return clock_interval(self.clock_period, self.dt)
 
 
 class DynamicsNode(Node):
@@ -135,7 +135,7 @@ class DynamicsNode(Node):
         self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
                                     current=self.current)
         self.steps = int(math.floor(self.p.duration / self.p.dt + 1e-9))
-        self.clock_every = self.p.clock_every
+        self.clock_interval = self.p.clock_interval
         s = self.p.start
         self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
         self.memory: Any = None
@@ -175,7 +175,7 @@ class DynamicsNode(Node):
             + (f', ack participants {sorted(self.participants)}' if self.participants else '')
             + (f', lagging up to {ls.lag} steps: {sorted(self.lagging_names)}' if ls.lagging else '')
             + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else '')
-            + (f', /clock every {self.clock_every} steps' if self.clock_every > 1 else ''))
+            + (f', /clock every {self.clock_interval:g} s' if self.clock_interval > self.p.dt else ''))
 
     # -- publishing ----------------------------------------------------------------------
 
@@ -191,7 +191,7 @@ class DynamicsNode(Node):
         """
         t = self.t()
         ns = c.stamp_ns(t)
-        if self.p.publish_clock and self.step % self.clock_every == 0:
+        if self.p.publish_clock and clock_due(t, self.clock_interval):
             self.clock_pub.publish(clock_cdr(ns))
         self.ned_pub.publish(state_ned_cdr(t, self.x))
         skip = self.p.skip_unsubscribed

@@ -27,7 +27,7 @@ from typing import Literal
 
 import remus_msgs_py.cdr as cdr
 import remus_msgs_py.contract as c
-from remus_msgs_py.lockstep import ping_due
+from remus_msgs_py.lockstep import clock_due, ping_due
 
 from .bag import OfferedQos
 from .topics import TopicFilter
@@ -48,7 +48,9 @@ class LockstepParams:
     ``trigger`` is the state topic whose stamp opens a step; ``per_step`` are the topics that
     carry one message stamped like every state, ``per_ping`` those that carry one when a ping
     is due (:func:`remus_msgs_py.lockstep.ping_due` with ``ping_period`` [s]; negative: contacts
-    are recorded but not awaited); ``peers`` are the other participants whose acknowledgements
+    are recorded but not awaited), ``per_clock`` those that carry one with the states the
+    dynamics sends /clock with (:func:`remus_msgs_py.lockstep.clock_due` with ``clock_period``,
+    the dynamics' interval [s]; 0: every state); ``peers`` are the other participants whose acknowledgements
     must be in before the recorder's. ``timeout`` [s, wall] is how long a step may stay
     incomplete; after it the missing topics are no longer awaited (logged once), so a node that
     never publishes one of them cannot stall the run. Only recorded topics are awaited.
@@ -68,10 +70,12 @@ class LockstepParams:
     name: str = ''
     peers: tuple[str, ...] = ()
     trigger: str = c.STATE_NED.name
-    per_step: tuple[str, ...] = (c.CLOCK.name, c.STATE.name, c.STATE_NED.name, c.POSE.name,
+    per_step: tuple[str, ...] = (c.STATE.name, c.STATE_NED.name, c.POSE.name,
                                  c.RUDDER.name, c.DEBUG.name)
     per_ping: tuple[str, ...] = (c.POINTS.name, c.SCAN.name)
     ping_period: float = -1.0
+    per_clock: tuple[str, ...] = (c.CLOCK.name,)
+    clock_period: float = 0.0
     timeout: float = 5.0
     join_timeout: float = 3.0
     acknowledge: bool = True
@@ -205,23 +209,27 @@ def ack_key(participant: str) -> str:
 @dataclass(frozen=True)
 class GatePlan:
     """What one step needs before the recorder acknowledges it (keys: topic names and
-    :func:`ack_key` of each peer). ``ping_period`` None: contacts are not awaited."""
+    :func:`ack_key` of each peer). ``ping_period`` None: contacts are not awaited;
+    ``per_clock`` is awaited on the states :func:`~remus_msgs_py.lockstep.clock_due` names."""
 
     trigger: str
     per_step: frozenset[str]
     per_ping: frozenset[str]
     ping_period: float | None
+    per_clock: frozenset[str] = frozenset()
+    clock_period: float = 0.0
 
     @property
     def topics(self) -> frozenset[str]:
         """Every topic the plan awaits (acks excluded)."""
-        return frozenset(k for k in self.per_step | self.per_ping | {self.trigger}
+        return frozenset(k for k in self.per_step | self.per_ping | self.per_clock | {self.trigger}
                          if not k.startswith('ack:'))
 
     def without(self, keys: Iterable[str]) -> GatePlan:
         """The plan no longer awaiting ``keys`` (after a timeout)."""
         gone = frozenset(keys)
-        return replace(self, per_step=self.per_step - gone, per_ping=self.per_ping - gone)
+        return replace(self, per_step=self.per_step - gone, per_ping=self.per_ping - gone,
+                       per_clock=self.per_clock - gone)
 
 
 def gate_plan(params: LockstepParams, recorded: Iterable[str]) -> GatePlan | None:
@@ -234,8 +242,9 @@ def gate_plan(params: LockstepParams, recorded: Iterable[str]) -> GatePlan | Non
     per_step |= {ack_key(p) for p in params.peers}
     per_ping = frozenset(params.per_ping) & names
     period = params.ping_period if params.ping_period >= 0.0 else None
+    per_clock = (frozenset(params.per_clock) & names) - {params.trigger}
     return GatePlan(params.trigger, per_step, per_ping if period is not None else frozenset(),
-                    period)
+                    period, per_clock, params.clock_period)
 
 
 def join_topics(params: LockstepParams, recorded: Iterable[str]) -> frozenset[str]:
@@ -243,7 +252,7 @@ def join_topics(params: LockstepParams, recorded: Iterable[str]) -> frozenset[st
     if not params.name:
         return frozenset()
     return frozenset(recorded) & (frozenset(params.per_step) | frozenset(params.per_ping)
-                                  | {params.trigger})
+                                  | frozenset(params.per_clock) | {params.trigger})
 
 
 @dataclass(frozen=True)
@@ -276,6 +285,8 @@ def gate_receive(plan: GatePlan, gate: StepGate, key: str, ns: int | None,
         if any(s == ns for s, _ in gate.open):
             return gate, ()
         expected = plan.per_step
+        if plan.per_clock and (t is None or clock_due(t, plan.clock_period)):
+            expected = expected | plan.per_clock
         next_ping = gate.next_ping
         if plan.ping_period is not None and t is not None and ping_due(t, next_ping):
             expected = expected | plan.per_ping
@@ -285,7 +296,7 @@ def gate_receive(plan: GatePlan, gate: StepGate, key: str, ns: int | None,
         early = {s: k for s, k in early.items() if s > ns}
         gate = replace(gate, open=gate.open + ((ns, missing),), early=early, next_ping=next_ping)
         return _release(gate)
-    if key not in plan.per_step and key not in plan.per_ping:
+    if key not in plan.per_step and key not in plan.per_ping and key not in plan.per_clock:
         return gate, ()
     if any(s == ns for s, _ in gate.open):
         opened = tuple((s, m - {key}) if s == ns else (s, m) for s, m in gate.open)

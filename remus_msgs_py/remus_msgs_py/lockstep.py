@@ -24,7 +24,7 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-__all__ = ['Await', 'Lagging', 'ping_due', 'RUDDER_ANSWER']
+__all__ = ['Await', 'Lagging', 'clock_due', 'clock_interval', 'ping_due', 'RUDDER_ANSWER']
 
 RUDDER_ANSWER = 'rudder'
 """The name of the autopilot's answer in :attr:`Await.pending`."""
@@ -82,3 +82,19 @@ class Lagging(NamedTuple):
 def ping_due(t: float, next_ping: float | None) -> bool:
     """The runner's rule: a ping is due at the first state and whenever ``t >= next_ping``."""
     return next_ping is None or t >= next_ping
+
+
+def clock_interval(clock_period: float, dt: float) -> float:
+    """The simulated time [s] between /clock messages the dynamics keeps for a ``clock_period``:
+    whole steps of ``dt``, at least one (``clock_period`` 0: every state)."""
+    return max(1, int(round(clock_period / dt))) * dt
+
+
+def clock_due(t: float, interval: float) -> bool:
+    """The dynamics' rule, which a recorder awaiting /clock applies too: /clock goes out with
+    the state at ``t`` [s] when ``t`` is a whole multiple of ``interval`` (:func:`clock_interval`;
+    <= 0: every state), so with state 0 and every ``interval / dt``-th state after it."""
+    if interval <= 0.0:
+        return True
+    k = t / interval
+    return abs(k - round(k)) < 1e-6

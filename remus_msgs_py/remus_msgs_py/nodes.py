@@ -12,6 +12,8 @@ from __future__ import annotations
 import sys
 from typing import Any, Callable, Sequence
 
+from .middleware import use_suite_profiles
+
 __all__ = ['BadMessages', 'NodeExit', 'spin_node']
 
 
@@ -40,7 +42,8 @@ class NodeExit(Exception):
 
 
 def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
-    """``rclpy.init``; build the node; spin; clean exit on Ctrl-C/external shutdown; exit code.
+    """``rclpy.init`` (with the suite's Fast DDS profile, :mod:`remus_msgs_py.middleware`); build
+    the node; spin; clean exit on Ctrl-C/external shutdown; exit code.
 
     An error raised by rclpy *after* the context was shut down (a publish racing Ctrl-C) counts
     as the clean exit it is.
@@ -53,6 +56,7 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
     from rclpy.experimental import EventsExecutor
     from rclpy.task import Future
 
+    use_suite_profiles()
     rclpy.init(args=list(sys.argv if args is None else args))
     node = None
     code = 0

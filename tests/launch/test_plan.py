@@ -2,6 +2,7 @@
 what the dynamics is told, and the order processes are stopped in."""
 from __future__ import annotations
 
+import argparse
 import os
 import sys
 import time
@@ -41,6 +42,11 @@ def test_a_lagging_participant_is_pinned_to_the_cpus_the_ring_does_not_use(tmp_p
     assert cpus_for(RECORDER, plan(tmp_path, extra=(RECORDER,))) is None  # no pinning asked
 
 
+def run_cli_hooks(args: argparse.Namespace, run_dir: Path) -> list[ProcessSpec]:
+    from remus_mission.cli.run import EXTRA_PROCESS_HOOKS
+    return [spec for hook in EXTRA_PROCESS_HOOKS for spec in hook(args, run_dir)]
+
+
 def dynamics_params(p: RunPlan) -> dict:
     node_specs(p)
     return yaml.safe_load((p.run_dir / 'dynamics.params.yaml').read_text())['/**']['ros__parameters']
@@ -53,12 +59,24 @@ def test_clock_period_defaults_per_mode_and_an_explicit_one_is_passed_on(tmp_pat
 
 
 def test_the_clock_period_is_rounded_to_whole_steps_of_at_least_one():
-    assert RunParams(dt=0.0625, clock_period=1.0).clock_every == 16
-    assert RunParams(dt=0.0625, clock_period=0.1).clock_every == 2
-    assert RunParams(dt=0.0625, clock_period=0.0).clock_every == 1
-    assert RunParams(dt=0.0625, clock_period=0.01).clock_every == 1
+    assert RunParams(dt=0.0625, clock_period=1.0).clock_interval == 1.0
+    assert RunParams(dt=0.0625, clock_period=0.1).clock_interval == 0.125
+    assert RunParams(dt=0.0625, clock_period=0.0).clock_interval == 0.0625
+    assert RunParams(dt=0.0625, clock_period=0.01).clock_interval == 0.0625
     with pytest.raises(ValueError, match='clock_period must be >= 0 s'):
         RunParams(clock_period=-1.0)
+
+
+def test_the_recorder_of_a_run_awaits_the_clock_at_the_dynamics_interval(tmp_path):
+    from remus_mission.cli import run as run_cli
+    parser = argparse.ArgumentParser()
+    run_cli.add_arguments(parser)
+    for argv, interval in (([], 1.0), (['--clock-period', '0.1'], 0.125),
+                           (['--mode', 'realtime'], 0.0625)):
+        args = parser.parse_args(['appendix_a', *argv])
+        run_cli_hooks(args, tmp_path)
+        params = yaml.safe_load((tmp_path / 'recorder.params.yaml').read_text())
+        assert params['/**']['ros__parameters']['lockstep.clock_period'] == interval, argv
 
 
 @pytest.mark.parametrize('fields, says', [

@@ -1,5 +1,9 @@
 """The lockstep bookkeeping: what the dynamics waits for, strict and lagging participants."""
-from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging, ping_due
+from __future__ import annotations
+
+import pytest
+
+from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging, clock_due, clock_interval, ping_due
 
 
 def test_a_step_waits_for_the_rudder_and_every_strict_ack_of_its_own_stamp():
@@ -22,3 +26,12 @@ def test_lagging_acks_are_cumulative_and_never_go_back():
 
 def test_a_ping_is_due_first_and_then_from_its_period_on():
     assert ping_due(0.0, None) and not ping_due(0.4, 0.5) and ping_due(0.5, 0.5)
+
+
+@pytest.mark.parametrize('dt, period, every', [(0.0625, 1.0, 16), (0.1, 0.3, 3), (0.1, 0.0, 1),
+                                               (0.05, 0.01, 1)])
+def test_the_clock_goes_out_with_state_0_and_every_nth_state_after_it(dt, period, every):
+    interval = clock_interval(period, dt)
+    assert interval == pytest.approx(every * dt)
+    due = [i for i in range(20000) if clock_due(i * dt, interval)]
+    assert due == list(range(0, 20000, every))

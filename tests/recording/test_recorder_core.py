@@ -114,7 +114,7 @@ def test_a_step_is_acknowledged_only_when_every_expected_message_is_in():
 
 
 def test_answers_that_arrive_before_their_state_count_and_stale_ones_do_not():
-    p = plan(per_step=(c.STATE_NED.name, c.RUDDER.name), per_ping=())
+    p = plan(per_step=(c.STATE_NED.name, c.RUDDER.name), per_ping=(), per_clock=())
     gate = StepGate()
     gate, acks = gate_receive(p, gate, c.RUDDER.name, 62_500_000)  # before its state
     gate, acks = gate_receive(p, gate, c.STATE_NED.name, 0, 0.0)
@@ -128,7 +128,7 @@ def test_answers_that_arrive_before_their_state_count_and_stale_ones_do_not():
 
 
 def test_contacts_are_awaited_only_when_a_ping_is_due():
-    p = plan(per_step=(c.STATE_NED.name,), per_ping=(c.POINTS.name,), ping_period=0.25)
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(c.POINTS.name,), ping_period=0.25, per_clock=())
     gate = StepGate()
     expected_wait = []
     for i in range(9):
@@ -142,8 +142,26 @@ def test_contacts_are_awaited_only_when_a_ping_is_due():
     assert expected_wait == [True, False, False, False, True, False, False, False, True]
 
 
+def test_the_clock_is_awaited_only_with_the_states_the_dynamics_sends_it_with():
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), clock_period=0.25)
+    gate = StepGate()
+    waited = []
+    for i in range(9):
+        t = i * 0.0625
+        ns = c.stamp_ns(t)
+        gate, acks = gate_receive(p, gate, c.STATE_NED.name, ns, t)
+        waited.append(acks == ())
+        if acks == ():
+            gate, acks = gate_receive(p, gate, c.CLOCK.name, ns)
+            assert acks == (ns,)
+    assert waited == [True, False, False, False, True, False, False, False, True]
+    every_state = plan(per_step=(c.STATE_NED.name,), per_ping=())  # clock_period 0
+    gate, acks = gate_receive(every_state, StepGate(), c.STATE_NED.name, 62_500_000, 0.0625)
+    assert acks == ()
+
+
 def test_a_resent_state_is_acknowledged_again_and_peers_are_awaited():
-    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), peers=('mission',))
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), per_clock=(), peers=('mission',))
     gate, acks = gate_receive(p, StepGate(), c.STATE_NED.name, 0, 0.0)
     assert acks == ()
     gate, acks = gate_receive(p, gate, ack_key('mission'), 0)
@@ -153,7 +171,7 @@ def test_a_resent_state_is_acknowledged_again_and_peers_are_awaited():
 
 
 def test_a_topic_that_never_comes_is_dropped_after_the_timeout():
-    p = plan(per_step=(c.STATE_NED.name, c.RUDDER.name, c.DEBUG.name), per_ping=())
+    p = plan(per_step=(c.STATE_NED.name, c.RUDDER.name, c.DEBUG.name), per_ping=(), per_clock=())
     gate, _ = gate_receive(p, StepGate(), c.STATE_NED.name, 0, 0.0)
     gate, _ = gate_receive(p, gate, c.RUDDER.name, 0)
     p2, gate, acks, dropped = gate_expire(p, gate)

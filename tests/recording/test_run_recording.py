@@ -91,6 +91,8 @@ def test_a_lockstep_run_is_recorded_completely_with_sim_times_and_its_scenario(l
     bag = lockstep_run / 'run.mcap'
     decoded = check_complete(bag, lockstep_run)
     assert clock_every(lockstep_run) > 1  # lockstep's default: /clock once per simulated second
+    log = (lockstep_run / 'recorder.log').read_text()
+    assert 'no longer waiting' not in log, log  # it awaited every topic when it was due
     for topic, log_ns, publish_ns, msg in decoded:
         if topic in STAMPED:  # the recorder holds every message of step i before acking it
             assert log_ns == publish_ns, topic

@@ -50,6 +50,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'NAME in lockstep.participants)')
     parser.add_argument('--ping-period', type=float, default=None, metavar='S',
                         help='with --lockstep: also await the sonar contacts when a ping is due')
+    parser.add_argument('--clock-period', type=float, default=None, metavar='S',
+                        help="with --lockstep: the dynamics' clock_period (default 0: /clock "
+                             'with every state)')
     parser.add_argument('--system-time', action='store_true',
                         help='log times from the system clock instead of /clock')
     parser.add_argument('--domain-id', type=int, default=None, metavar='N', help='ROS domain id')
@@ -79,8 +82,11 @@ def main(args: argparse.Namespace) -> int:
     check_writable(args.output, args.force)
     if args.scenario is not None and not args.scenario.is_file():
         raise UsageError(f'{args.scenario}: no such scenario file')
-    if args.ping_period is not None and not args.lockstep:
-        raise UsageError('--ping-period only makes sense with --lockstep NAME')
+    for flag, value in (('--ping-period', args.ping_period), ('--clock-period', args.clock_period)):
+        if value is not None and not args.lockstep:
+            raise UsageError(f'{flag} only makes sense with --lockstep NAME')
+    if args.clock_period is not None and not args.clock_period >= 0.0:
+        raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
     if args.domain_id is not None:
         if not 0 <= args.domain_id <= 232:
             raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
@@ -100,6 +106,8 @@ def main(args: argparse.Namespace) -> int:
         params['lockstep'] = {'name': args.lockstep}
         if args.ping_period is not None:
             params['lockstep']['ping_period'] = args.ping_period
+        if args.clock_period is not None:
+            params['lockstep']['clock_period'] = args.clock_period
     from ..recorder_node import main as recorder_main
     return recorder_main(['remus-sim-record', *recorder_argv(params,
                                                               use_sim_time=not args.system_time)])
@@ -123,14 +131,17 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
     """The recorder process of a ``remus-sim run`` (none with ``--no-record``).
 
     Lockstep: the recorder acknowledges each state once it holds the state, the rudder, the
-    debug vector and (when a ping is due, the scenario's ``sonar.ping_period``) the contacts.
+    debug vector, (when a ping is due, the scenario's ``sonar.ping_period``) the contacts and
+    (when the dynamics sends one, its ``clock_period``) the /clock.
     Realtime: it is only present (the dynamics starts once its ack publisher exists, which it
     creates after matching the state publishers) and takes everything through keep-all queues.
     The bag gets the run's resolved scenario (written by the launcher before any process starts).
     """
     if getattr(args, 'no_record', False):
         return []
-    from ..launch.orchestrate import console_command
+    from remus_msgs_py.lockstep import clock_interval
+
+    from ..launch.orchestrate import console_command, run_clock_period
     from ..launch.procs import ProcessSpec
     from .common import scenario_from_args
     bag = args.record if args.record is not None else run_dir / 'run.mcap'
@@ -144,6 +155,8 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
+                                clock_period=clock_interval(run_clock_period(
+                                    args.mode, args.clock_period), scenario.dt),
                                 ack_every=max(1, RECORDER_LAG // 4) if lockstep else 1,
                                 timeout=max(timeout / 2.0, 0.5)))
     files = run_dir / 'recorder.params.yaml'

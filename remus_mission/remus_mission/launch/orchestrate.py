@@ -24,7 +24,8 @@ from ..scenario import Scenario, resolved_mapping
 from .node_params import NODE_NAMES, node_parameters, write_params_files
 from .procs import Child, ProcessSpec, child_env, start, stop_all, tail
 
-__all__ = ['CLOCK_PERIOD', 'RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs', 'summarize_run']
+__all__ = ['CLOCK_PERIOD', 'RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs',
+           'run_clock_period', 'summarize_run']
 
 Mode = Literal['lockstep', 'realtime']
 
@@ -67,6 +68,11 @@ class RunResult:
     exit_codes: dict[str, int | None]
     wall: float
     interrupted: bool = False
+
+
+def run_clock_period(mode: Mode, requested: float | None) -> float:
+    """The dynamics' ``clock_period`` [s] for a run: ``requested``, else the mode's default."""
+    return CLOCK_PERIOD[mode] if requested is None else requested
 
 
 def console_command(name: str) -> str:
@@ -121,8 +127,7 @@ def node_specs(plan: RunPlan) -> list[ProcessSpec]:
     params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
                              mode=plan.mode, rate=plan.rate, participants=participants(plan),
                              lagging=lagging(plan), timeout=plan.timeout, own_autopilot='autopilot' in plan.nodes,
-                             clock_period=CLOCK_PERIOD[plan.mode] if plan.clock_period is None
-                             else plan.clock_period)
+                             clock_period=run_clock_period(plan.mode, plan.clock_period))
     files = write_params_files(params, plan.run_dir)
     order = [n for n in ('mission', 'autopilot', 'sonar', 'dynamics') if n in plan.nodes]
     return [ProcessSpec(n, (console_command(f'remus-{n}'), '--ros-args', '--params-file', str(files[n]),
