@@ -13,7 +13,7 @@
 Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-time factor
 (goal >= 50x at dt = 0.0625 s). Usage::
 
-    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps 3000] [--cpu 0]
+    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps N] [--cpu 0]
                                                  [--record [--recorder real|standin]] [--repeat N]
                                                  [--clock-period S]
 
@@ -324,7 +324,8 @@ def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     ap.add_argument('--role', choices=ROLES)
     ap.add_argument('--out', default='')
-    ap.add_argument('--steps', type=int, default=3000, help='bare ring steps (default 3000)')
+    ap.add_argument('--steps', type=int, default=0,
+                    help="bare ring steps (default: as many as the suite's run, 3000 with --only ring)")
     ap.add_argument('--scenario', default='appendix_a')
     ap.add_argument('--cpu', type=int, action='append', default=None, help='pin every process (repeatable)')
     ap.add_argument('--domain-id', type=int, default=90 + os.getpid() % 10)
@@ -352,12 +353,13 @@ def main() -> int:
     rings, suites = [], []
     print(f'load average before: {os.getloadavg()[0]:.2f}', file=sys.stderr)
     for _ in range(max(1, a.repeat)):
-        if a.only != 'suite':
-            rings.append(run_ring(a.steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario,
-                                  interval))
         if a.only != 'ring':
             suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder,
                                     clock_period))
+        if a.only != 'suite':  # as many steps as the suite ran, so both meet the same machine
+            steps = a.steps or (suites[-1]['steps'] if suites else 3000)
+            rings.append(run_ring(steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario,
+                                  interval))
     best = lambda runs: max(runs, key=lambda r: r['steps_per_s'])  # noqa: E731
     if a.only == 'ring':
         ring = best(rings)
@@ -371,7 +373,9 @@ def main() -> int:
     ring, suite = best(rings), best(suites)
     if a.repeat > 1:
         print('runs (steps/s): ring ' + ' '.join(f"{r['steps_per_s']:.0f}" for r in rings)
-              + ', suite ' + ' '.join(f"{r['steps_per_s']:.0f}" for r in suites))
+              + ', suite ' + ' '.join(f"{r['steps_per_s']:.0f}" for r in suites)
+              + '; suite / ring of each back-to-back pair ' + ' '.join(
+                  f"{s['steps_per_s'] / r['steps_per_s']:.2f}" for s, r in zip(suites, rings)))
     ratio = suite['steps_per_s'] / ring['steps_per_s']
     print(f"bare ring : {ring['steps']:6d} steps in {ring['wall']:6.2f} s = {ring['steps_per_s']:7.1f} steps/s")
     print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "

@@ -107,3 +107,14 @@ def test_stop_first_processes_are_stopped_and_reaped_before_the_others(tmp_path)
     assert [name for name, _ in lines] == ['recorder', 'node']
     assert float(lines[1][1]) - float(lines[0][1]) >= 0.45  # the node was signalled after the drain
     assert all(ch.popen.returncode == 0 for ch in children)
+
+
+def test_the_recorder_of_a_run_waits_for_the_autopilots_topics_as_long_as_the_start_may_take(tmp_path):
+    from remus_mission.cli import run as run_cli
+    from remus_mission.launch.node_params import startup_timeout
+    parser = argparse.ArgumentParser()
+    run_cli.add_arguments(parser)
+    for argv, join in (([], startup_timeout(10.0) / 2.0), (['--no-autopilot'], 3.0)):
+        run_cli_hooks(parser.parse_args(['appendix_a', *argv]), tmp_path)
+        params = yaml.safe_load((tmp_path / 'recorder.params.yaml').read_text())
+        assert params['/**']['ros__parameters']['lockstep.join_timeout'] == join, argv

@@ -127,6 +127,17 @@ def add_run_arguments(parser: argparse.ArgumentParser) -> None:
         EXTRA_PROCESS_HOOKS.append(run_recorder_processes)
 
 
+def _join_timeout(args: argparse.Namespace, timeout: float) -> float:
+    """How long the recorder of a run waits for every awaited topic's publisher before joining:
+    with remus-autopilot in the run (which publishes debug and rudder) half the dynamics'
+    startup timeout, so a slow start loses nothing; with the user's own autopilot, which may
+    have no debug topic, the recorder's default."""
+    from ..launch.node_params import startup_timeout
+    if getattr(args, 'no_autopilot', False):
+        return LockstepParams().join_timeout
+    return startup_timeout(timeout) / 2.0
+
+
 def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]:
     """The recorder process of a ``remus-sim run`` (none with ``--no-record``).
 
@@ -158,7 +169,8 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
                                 clock_period=clock_interval(run_clock_period(
                                     args.mode, args.clock_period), scenario.dt),
                                 ack_every=max(1, RECORDER_LAG // 4) if lockstep else 1,
-                                timeout=max(timeout / 2.0, 0.5)))
+                                timeout=max(timeout / 2.0, 0.5),
+                                join_timeout=_join_timeout(args, timeout)))
     files = run_dir / 'recorder.params.yaml'
     doc = params_file('/**', {**to_mapping(params), 'use_sim_time': True})
     files.write_text(yaml.safe_dump(doc, sort_keys=True), encoding='utf-8')

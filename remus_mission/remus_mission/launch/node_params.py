@@ -16,10 +16,17 @@ from remus_msgs_py.rosparams import params_file
 
 from ..scenario import Scenario
 
-__all__ = ['NODE_NAMES', 'node_parameters', 'write_params_files']
+__all__ = ['NODE_NAMES', 'node_parameters', 'startup_timeout', 'write_params_files']
 
 NODE_NAMES = ('dynamics', 'sonar', 'autopilot', 'mission')
 Mode = Literal['lockstep', 'realtime']
+
+
+def startup_timeout(timeout: float) -> float:
+    """Seconds the dynamics waits for every peer before its first step, for a run whose silence
+    timeout is ``timeout`` [s]: processes start at the same time, but on a busy CPU importing
+    rclpy and numpy takes seconds."""
+    return max(3.0 * timeout, 6.0)
 
 
 def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mode, rate: float,
@@ -45,7 +52,7 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
             'start': to_mapping(s.start), 'current': to_mapping(s.current),
             'lockstep': {'participants': list(participants), 'lagging': list(lagging[0]),
                          'lag': lagging[1], 'timeout': timeout,
-                         'startup_timeout': max(3.0 * timeout, 6.0)},
+                         'startup_timeout': startup_timeout(timeout)},
         },
         'sonar': {
             'use_sim_time': True, 'sonar': to_mapping(s.sonar),
