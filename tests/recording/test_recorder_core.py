@@ -127,34 +127,32 @@ def test_answers_that_arrive_before_their_state_count_and_stale_ones_do_not():
     assert acks == () and not gate.early
 
 
-def test_contacts_are_awaited_only_when_a_ping_is_due():
-    p = plan(per_step=(c.STATE_NED.name,), per_ping=(c.POINTS.name,), ping_period=0.25, per_clock=())
-    gate = StepGate()
-    expected_wait = []
-    for i in range(9):
-        t = i * 0.0625
-        ns = c.stamp_ns(t)
-        gate, acks = gate_receive(p, gate, c.STATE_NED.name, ns, t)
-        expected_wait.append(acks == ())
-        if acks == ():
-            gate, acks = gate_receive(p, gate, c.POINTS.name, ns)
-            assert acks == (ns,)
-    assert expected_wait == [True, False, False, False, True, False, False, False, True]
-
-
-def test_the_clock_is_awaited_only_with_the_states_the_dynamics_sends_it_with():
-    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), clock_period=0.25)
+def steps_that_wait_for(p, topic: str, steps: int = 9) -> list[bool]:
+    """Feed ``steps`` states at dt 0.0625 s; for each, whether its ack waited for ``topic``
+    (which is then delivered and must release it)."""
     gate = StepGate()
     waited = []
-    for i in range(9):
+    for i in range(steps):
         t = i * 0.0625
         ns = c.stamp_ns(t)
         gate, acks = gate_receive(p, gate, c.STATE_NED.name, ns, t)
         waited.append(acks == ())
         if acks == ():
-            gate, acks = gate_receive(p, gate, c.CLOCK.name, ns)
+            gate, acks = gate_receive(p, gate, topic, ns)
             assert acks == (ns,)
-    assert waited == [True, False, False, False, True, False, False, False, True]
+    return waited
+
+
+def test_contacts_are_awaited_only_when_a_ping_is_due():
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(c.POINTS.name,), ping_period=0.25, per_clock=())
+    assert steps_that_wait_for(p, c.POINTS.name) == [True, False, False, False, True, False,
+                                                     False, False, True]
+
+
+def test_the_clock_is_awaited_only_with_the_states_the_dynamics_sends_it_with():
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), clock_period=0.25)
+    assert steps_that_wait_for(p, c.CLOCK.name) == [True, False, False, False, True, False,
+                                                    False, False, True]
     every_state = plan(per_step=(c.STATE_NED.name,), per_ping=())  # clock_period 0
     gate, acks = gate_receive(every_state, StepGate(), c.STATE_NED.name, 62_500_000, 0.0625)
     assert acks == ()
