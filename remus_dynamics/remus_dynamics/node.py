@@ -114,7 +114,7 @@ class RunParams:
         /clock sets every ``use_sim_time`` node's clock; no lockstep participant needs it (each
         answers the stamped state), and each /clock costs a delivery to every node, about a
         quarter of a lockstep step's middleware work (docs/performance.md). A simulator's
-        clock may be coarser than its step: Gazebo's ROS bridge publishes it at 10 Hz.
+        clock may be coarser than its step: gazebo_ros (Gazebo classic) publishes it at 10 Hz.
         """
         return clock_interval(self.clock_period, self.dt)
 

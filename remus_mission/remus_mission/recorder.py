@@ -50,8 +50,8 @@ class LockstepParams:
     is due (:func:`remus_msgs_py.lockstep.ping_due` with ``ping_period`` [s]; negative: contacts
     are recorded but not awaited), ``per_clock`` those that carry one with the states the
     dynamics sends /clock with (:func:`remus_msgs_py.lockstep.clock_due` with ``clock_period``,
-    the dynamics' interval [s]; 0: every state); ``peers`` are the other participants whose acknowledgements
-    must be in before the recorder's. ``timeout`` [s, wall] is how long a step may stay
+    the dynamics' interval [s]; 0: every state); ``peers`` are the other participants whose
+    acknowledgements must be in before the recorder's. ``timeout`` [s, wall] is how long a step may stay
     incomplete; after it the missing topics are no longer awaited (logged once), so a node that
     never publishes one of them cannot stall the run. Only recorded topics are awaited.
 

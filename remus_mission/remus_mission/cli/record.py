@@ -51,8 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--ping-period', type=float, default=None, metavar='S',
                         help='with --lockstep: also await the sonar contacts when a ping is due')
     parser.add_argument('--clock-period', type=float, default=None, metavar='S',
-                        help="with --lockstep: the dynamics' clock_period (default 0: /clock "
-                             'with every state)')
+                        help="with --lockstep: simulated seconds between the dynamics' /clock "
+                             'messages (its clock_period in whole steps; default 0: every state)')
     parser.add_argument('--system-time', action='store_true',
                         help='log times from the system clock instead of /clock')
     parser.add_argument('--domain-id', type=int, default=None, metavar='N', help='ROS domain id')
