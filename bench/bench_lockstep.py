@@ -11,7 +11,10 @@
    the suite; payloads are fixed messages of the suite's sizes.
 
 Prints both rates and the ratio suite / ring (goal >= 0.9) and the suite's real-time factor
-(goal >= 50x at dt = 0.0625 s). Usage::
+(goal >= 50x at dt = 0.0625 s), over the whole run and over its steady part (10-90 % of the
+steps: for the suite between the progress samples the mission wrote there, for the ring
+between its own marks), which leaves out the first seconds after discovery, when every process
+of the suite is still taking graph updates and runs slower. Usage::
 
     /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps N] [--cpu 0]
                                                  [--record [--recorder real|standin]] [--repeat N]
@@ -82,6 +85,7 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_interval
                 self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK), raw=True)
                 self.pending = 0
                 self.done = False
+                self.marks: list[tuple[int, float]] = []
                 self.recorder_ns = -1  # newest state the (lagging) recorder acknowledged
                 self.started = False
                 self.t0 = 0.0
@@ -155,9 +159,13 @@ def ring_role(role: str, steps: int, out: str, skip: bool = True, clock_interval
                 return  # the recorder is more than the lag behind: its next ack comes back here
             if self.pending == 0:
                 self.k += 1
+                if self.k in (steps // 10, steps - steps // 10):  # the steady part, as the suite's
+                    self.marks.append((self.k, time.monotonic()))
                 if self.k >= steps:
                     wall = time.monotonic() - self.t0
-                    Path(out).write_text(json.dumps({'steps': self.k, 'wall': wall}))
+                    (k0, w0), (k1, w1) = self.marks
+                    Path(out).write_text(json.dumps({'steps': self.k, 'wall': wall,
+                                                     'steady': (k1 - k0) / (w1 - w0)}))
                     self.done = True  # poll ends the process (an exit from a callback logs FATAL)
                     return
                 self.send()
@@ -276,10 +284,22 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
                     p.kill()
                     p.wait()
         data = json.loads(Path(out).read_text())
-    return {'steps': data['steps'], 'wall': data['wall'], 'steps_per_s': data['steps'] / data['wall']}
+    return {'steps': data['steps'], 'wall': data['wall'], 'steps_per_s': data['steps'] / data['wall'],
+            'steady_steps_per_s': data['steady']}
 
 
 _STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
+
+
+def steady_rate(seen: list[tuple[float, float]], sim: float, dt: float) -> float:
+    """Steps/s between the progress samples nearest 10 % and 90 % of the mission's ``sim``
+    time [s]: the suite's rate without its start and end, compared with the ring's over the same
+    share of its steps (its rate right after discovery is lower; see docs/performance.md)."""
+    inside = [(w, t) for w, t in seen if 0.1 * sim <= t <= 0.9 * sim]
+    if len(inside) < 2 or inside[-1][0] <= inside[0][0]:
+        return math.nan
+    (w0, t0), (w1, t1) = inside[0], inside[-1]
+    return (t1 - t0) / dt / (w1 - w0)
 
 
 def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
@@ -299,8 +319,10 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
         else:
             extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
                                  participant='recorder', lag=RECORDER_LAG, stop_first=True),) if record else ()
+        seen: list[tuple[float, float]] = []  # (mission wall [s], sim time [s]) as it wrote them
         result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
-                                 cpus=tuple(cpus) if cpus else None, clock_period=clock_period))
+                                 cpus=tuple(cpus) if cpus else None, clock_period=clock_period),
+                         progress=lambda p, _: seen.append((float(p['wall']), float(p['t']))))
         if not result.ok:
             raise SystemExit(f'suite run failed: {result.message}\n' + (run_dir / 'dynamics.log').read_text()[-2000:])
         start = stop = None
@@ -317,6 +339,7 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
     wall = stop - start
     sim = (steps - 1) * s.dt
     return {'steps': steps, 'wall': wall, 'steps_per_s': steps / wall, 'rtf': sim / wall,
+            'steady_steps_per_s': steady_rate(seen, sim, s.dt),
             'launcher_wall': result.wall}
 
 
@@ -381,7 +404,14 @@ def main() -> int:
     print(f"suite     : {suite['steps']:6d} steps in {suite['wall']:6.2f} s = {suite['steps_per_s']:7.1f} steps/s, "
           f"{suite['rtf']:.1f}x real time ({a.scenario}; launcher wall incl. start/stop {suite['launcher_wall']:.1f} s)")
     print(f"ratio suite / bare ring = {ratio:.3f}  (goal >= 0.90); real-time factor goal >= 50x")
-    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'cpus': a.cpu, 'record': a.record,
+    steady_ring = max(r['steady_steps_per_s'] for r in rings)
+    steady_suite = max(r['steady_steps_per_s'] for r in suites)
+    steady = steady_suite / steady_ring
+    print(f"steady part (10-90 % of the steps): ring {steady_ring:.0f}, suite {steady_suite:.0f} steps/s, "
+          f"ratio {steady:.3f}; pairs " + ' '.join(
+              f"{s['steady_steps_per_s'] / r['steady_steps_per_s']:.2f}" for s, r in zip(suites, rings)))
+    print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'steady_ratio': steady,
+                      'cpus': a.cpu, 'record': a.record,
                       'clock_period': clock_period,
                       'recorder': a.recorder if a.record else None}))
     return 0
