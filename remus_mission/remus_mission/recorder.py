@@ -49,7 +49,7 @@ class LockstepParams:
     carry one message stamped like every state, ``per_ping`` those that carry one when a ping
     is due (:func:`remus_msgs_py.lockstep.ping_due` with ``ping_period`` [s]; negative: contacts
     are recorded but not awaited), ``per_clock`` those that carry one with the states the
-    dynamics sends /clock with (:func:`remus_msgs_py.lockstep.clock_due` with ``clock_period``,
+    dynamics sends /clock with (:func:`remus_msgs_py.lockstep.clock_due` with ``clock_interval``,
     the dynamics' interval [s]; 0: every state); ``peers`` are the other participants whose
     acknowledgements must be in before the recorder's. ``timeout`` [s, wall] is how long a step may stay
     incomplete; after it the missing topics are no longer awaited (logged once), so a node that
@@ -75,7 +75,7 @@ class LockstepParams:
     per_ping: tuple[str, ...] = (c.POINTS.name, c.SCAN.name)
     ping_period: float = -1.0
     per_clock: tuple[str, ...] = (c.CLOCK.name,)
-    clock_period: float = 0.0
+    clock_interval: float = 0.0
     timeout: float = 5.0
     join_timeout: float = 3.0
     acknowledge: bool = True
@@ -217,7 +217,7 @@ class GatePlan:
     per_ping: frozenset[str]
     ping_period: float | None
     per_clock: frozenset[str] = frozenset()
-    clock_period: float = 0.0
+    clock_interval: float = 0.0
 
     @property
     def topics(self) -> frozenset[str]:
@@ -244,7 +244,7 @@ def gate_plan(params: LockstepParams, recorded: Iterable[str]) -> GatePlan | Non
     period = params.ping_period if params.ping_period >= 0.0 else None
     per_clock = (frozenset(params.per_clock) & names) - {params.trigger}
     return GatePlan(params.trigger, per_step, per_ping if period is not None else frozenset(),
-                    period, per_clock, params.clock_period)
+                    period, per_clock, params.clock_interval)
 
 
 def join_topics(params: LockstepParams, recorded: Iterable[str]) -> frozenset[str]:
@@ -285,7 +285,7 @@ def gate_receive(plan: GatePlan, gate: StepGate, key: str, ns: int | None,
         if any(s == ns for s, _ in gate.open):
             return gate, ()
         expected = plan.per_step
-        if plan.per_clock and (t is None or clock_due(t, plan.clock_period)):
+        if plan.per_clock and (t is None or clock_due(t, plan.clock_interval)):
             expected = expected | plan.per_clock
         next_ping = gate.next_ping
         if plan.ping_period is not None and t is not None and ping_due(t, next_ping):

@@ -1,10 +1,10 @@
 """``remus-recorder``: record a live remus-sim graph (or any ROS 2 graph) to an MCAP bag.
 
 Messages are taken as serialised CDR bytes and written unchanged (:mod:`remus_mission.bag`);
-the publish time is the sender's stamp read from those bytes, the log time that stamp too (or,
-for an unstamped message, the simulation time of the latest ``/clock`` or state the recorder
-has received) with ``use_sim_time``,
-the default in ``remus-sim run``, else the system time.
+the publish time is the sender's stamp read from those bytes. The log time, with
+``use_sim_time`` (the default in ``remus-sim run``), is that stamp too, or for an unstamped
+message the simulation time of the latest ``/clock`` or state the recorder has received; without
+it, the system time.
 
 Nothing is lost, by construction:
 

@@ -76,7 +76,7 @@ def test_the_recorder_of_a_run_awaits_the_clock_at_the_dynamics_interval(tmp_pat
         args = parser.parse_args(['appendix_a', *argv])
         run_cli_hooks(args, tmp_path)
         params = yaml.safe_load((tmp_path / 'recorder.params.yaml').read_text())
-        assert params['/**']['ros__parameters']['lockstep.clock_period'] == interval, argv
+        assert params['/**']['ros__parameters']['lockstep.clock_interval'] == interval, argv
 
 
 @pytest.mark.parametrize('fields, says', [

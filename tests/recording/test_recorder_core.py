@@ -150,10 +150,10 @@ def test_contacts_are_awaited_only_when_a_ping_is_due():
 
 
 def test_the_clock_is_awaited_only_with_the_states_the_dynamics_sends_it_with():
-    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), clock_period=0.25)
+    p = plan(per_step=(c.STATE_NED.name,), per_ping=(), clock_interval=0.25)
     assert steps_that_wait_for(p, c.CLOCK.name) == [True, False, False, False, True, False,
                                                     False, False, True]
-    every_state = plan(per_step=(c.STATE_NED.name,), per_ping=())  # clock_period 0
+    every_state = plan(per_step=(c.STATE_NED.name,), per_ping=())  # clock_interval 0
     gate, acks = gate_receive(every_state, StepGate(), c.STATE_NED.name, 62_500_000, 0.0625)
     assert acks == ()
 

@@ -273,3 +273,16 @@ def test_bag_recover_salvages_the_truncated_run(tmp_path, damaged, lockstep_run)
     assert fixed.complete and 0 < fixed.message_count < bag_info(lockstep_run / 'run.mcap').message_count
     assert fixed.scenario == (lockstep_run / 'scenario.yaml').read_text()
     assert sim('bag', 'recover', str(damaged['truncated']), str(out)).returncode == 2  # no --force
+
+
+@pytest.mark.parametrize('args, says', [
+    (['--ping-period', '0.5'], '--ping-period only makes sense with --lockstep NAME'),
+    (['--clock-interval', '1'], '--clock-interval only makes sense with --lockstep NAME'),
+    (['--lockstep', 'rec', '--clock-interval', '-1'], '--clock-interval must be >= 0 s'),
+])
+def test_record_options_that_need_the_lockstep_or_a_sign_are_refused_before_recording(tmp_path, args,
+                                                                                       says):
+    bag = tmp_path / 'never.mcap'
+    proc = sim('record', str(bag), *args)
+    assert proc.returncode == 2 and says in proc.stderr, proc.stderr
+    assert not bag.exists()

@@ -50,7 +50,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'NAME in lockstep.participants)')
     parser.add_argument('--ping-period', type=float, default=None, metavar='S',
                         help='with --lockstep: also await the sonar contacts when a ping is due')
-    parser.add_argument('--clock-period', type=float, default=None, metavar='S',
+    parser.add_argument('--clock-interval', type=float, default=None, metavar='S',
                         help="with --lockstep: simulated seconds between the dynamics' /clock "
                              'messages (its clock_period in whole steps; default 0: every state)')
     parser.add_argument('--system-time', action='store_true',
@@ -82,11 +82,11 @@ def main(args: argparse.Namespace) -> int:
     check_writable(args.output, args.force)
     if args.scenario is not None and not args.scenario.is_file():
         raise UsageError(f'{args.scenario}: no such scenario file')
-    for flag, value in (('--ping-period', args.ping_period), ('--clock-period', args.clock_period)):
+    for flag, value in (('--ping-period', args.ping_period), ('--clock-interval', args.clock_interval)):
         if value is not None and not args.lockstep:
             raise UsageError(f'{flag} only makes sense with --lockstep NAME')
-    if args.clock_period is not None and not args.clock_period >= 0.0:
-        raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
+    if args.clock_interval is not None and not args.clock_interval >= 0.0:
+        raise UsageError(f'--clock-interval must be >= 0 s, got {args.clock_interval}')
     if args.domain_id is not None:
         if not 0 <= args.domain_id <= 232:
             raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
@@ -106,8 +106,8 @@ def main(args: argparse.Namespace) -> int:
         params['lockstep'] = {'name': args.lockstep}
         if args.ping_period is not None:
             params['lockstep']['ping_period'] = args.ping_period
-        if args.clock_period is not None:
-            params['lockstep']['clock_period'] = args.clock_period
+        if args.clock_interval is not None:
+            params['lockstep']['clock_interval'] = args.clock_interval
     from ..recorder_node import main as recorder_main
     return recorder_main(['remus-sim-record', *recorder_argv(params,
                                                               use_sim_time=not args.system_time)])
@@ -166,7 +166,7 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
-                                clock_period=clock_interval(run_clock_period(
+                                clock_interval=clock_interval(run_clock_period(
                                     args.mode, args.clock_period), scenario.dt),
                                 ack_every=max(1, RECORDER_LAG // 4) if lockstep else 1,
                                 timeout=max(timeout / 2.0, 0.5),
