@@ -53,12 +53,14 @@ def pinned(cpu: int):
 # -- the roles (this file runs itself as the publisher and the receive-only receiver) ----------
 
 def step_mix(bag: Path) -> list[tuple[str, str, bytes]]:
-    """(topic, type, CDR) of every message logged at the bag's middle state but the recorder's
-    own ack (in the suite the recorder publishes that one itself)."""
+    """(topic, type, CDR) of every message logged at the bag's middle state that has a /clock
+    (the dynamics sends one once per ``clock_period``; a step with it is the heavier kind) but
+    the recorder's own ack (in the suite the recorder publishes that one itself)."""
     from remus_mission.bag import iter_raw
     from remus_mission.recorder import read_frame_id
     from remus_msgs_py import contract as c
-    states = [m.log_time_ns for m in iter_raw(bag, [c.STATE_NED.name])]
+    states = sorted({m.log_time_ns for m in iter_raw(bag, [c.STATE_NED.name])}
+                    & {m.log_time_ns for m in iter_raw(bag, [c.CLOCK.name])})
     middle = states[len(states) // 2]
     return [(m.topic, m.type_name, m.data) for m in iter_raw(bag) if m.log_time_ns == middle
             and not (m.topic == c.ACK.name and read_frame_id(m.data) == 'recorder')]
@@ -162,11 +164,11 @@ def one_rate(kind: str, bag: Path, rate: float, seconds: float, domain: int, tmp
         got, missing = doc['counts'], doc['missing']
     published = sum(sent['counts'].values())
     short = {t: sent['counts'][t] - got.get(t, 0) for t in sent['counts'] if got.get(t, 0) != sent['counts'][t]}
-    return {'short': short, 'cpu': cpu, 'rate': rate, 'achieved': sent['counts']['/clock'] / sent['elapsed'],
+    return {'short': short, 'cpu': cpu, 'rate': rate, 'achieved': sent['counts']['/remus/state/ned'] / sent['elapsed'],
             'msgs': published, 'received': sum(got.values()), 'missing': missing,
             'ok': got == sent['counts'] and missing == 0,
             'msgs_per_s': published / sent['elapsed'],
-            'mb_per_s': sent['bytes_per_step'] * sent['counts']['/clock'] / sent['elapsed'] / 1e6}
+            'mb_per_s': sent['bytes_per_step'] * sent['counts']['/remus/state/ned'] / sent['elapsed'] / 1e6}
 
 
 def cost_per_message(results: list[dict]) -> float | None:
