@@ -41,7 +41,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 import remus_msgs_py.contract as c
 import remus_msgs_py.cdr as cdr
-from remus_msgs_py.middleware import use_suite_profiles
+from remus_msgs_py.process import prepare
 from remus_msgs_py.params import ConfigError, build, to_mapping
 from remus_msgs_py.qos import profile, topic_profile
 from remus_msgs_py.rosparams import flatten, unflatten
@@ -444,7 +444,7 @@ def main(args: Sequence[str] | None = None) -> int:
 
     stop = StopFlag()
     stop.install()
-    use_suite_profiles()
+    prepare()
     rclpy.init(args=list(sys.argv if args is None else args),
                signal_handler_options=SignalHandlerOptions.NO)
     node = None

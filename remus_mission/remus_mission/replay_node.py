@@ -23,7 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 import remus_msgs_py.contract as c
-from remus_msgs_py.middleware import use_suite_profiles
+from remus_msgs_py.process import prepare
 from remus_msgs_py.qos import topic_profile
 
 from .bag import BagError, BagInfo, OfferedQos, bag_info, iter_raw, message_definition
@@ -235,7 +235,7 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 
     bag_info(bag)  # check the file before starting ROS
-    use_suite_profiles()
+    prepare()
     rclpy.init(args=args)
     node = None
     try:

@@ -12,9 +12,12 @@ from __future__ import annotations
 import sys
 from typing import Any, Callable, Sequence
 
-from .middleware import use_suite_profiles
+from .process import prepare
 
-__all__ = ['BadMessages', 'NodeExit', 'spin_node']
+__all__ = ['BadMessages', 'NodeExit', 'SHUTDOWN_TIMEOUT', 'spin_node']
+
+SHUTDOWN_TIMEOUT = 2.0
+"""Seconds the executor's shutdown may wait for a spin still running (none is, in spin_node)."""
 
 
 class BadMessages:
@@ -42,7 +45,7 @@ class NodeExit(Exception):
 
 
 def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
-    """``rclpy.init`` (with the suite's Fast DDS profile, :mod:`remus_msgs_py.middleware`); build
+    """``rclpy.init`` (after :func:`remus_msgs_py.process.prepare`: Fast DDS profile, stack dumps); build
     the node; spin; clean exit on Ctrl-C/external shutdown; exit code.
 
     An error raised by rclpy *after* the context was shut down (a publish racing Ctrl-C) counts
@@ -56,9 +59,10 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
     from rclpy.experimental import EventsExecutor
     from rclpy.task import Future
 
-    use_suite_profiles()
+    prepare()
     rclpy.init(args=list(sys.argv if args is None else args))
     node = None
+    executor = None
     code = 0
     try:
         node = factory()
@@ -92,7 +96,20 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
         else:
             print(f'error: {exc}', file=sys.stderr)
     finally:
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        _tear_down(rclpy, executor, node)
     return code
+
+
+def _tear_down(rclpy: Any, executor: Any, node: Any) -> None:
+    """Executor first, then node, then context, each while what it needs is still valid.
+
+    The events executor holds a callback (and the handle) of every subscription it serves; left
+    to its destructor, that teardown ran after the context was shut down, with the GIL held,
+    when the function returned. ``shutdown`` clears those callbacks now and returns once no
+    spin is running.
+    """
+    if executor is not None:
+        executor.shutdown(timeout_sec=SHUTDOWN_TIMEOUT)
+    if node is not None:
+        node.destroy_node()
+    rclpy.try_shutdown()

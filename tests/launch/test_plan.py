@@ -118,3 +118,53 @@ def test_the_recorder_of_a_run_waits_for_the_autopilots_topics_as_long_as_the_st
         run_cli_hooks(parser.parse_args(['appendix_a', *argv]), tmp_path)
         params = yaml.safe_load((tmp_path / 'recorder.params.yaml').read_text())
         assert params['/**']['ros__parameters']['lockstep.join_timeout'] == join, argv
+
+
+def test_a_child_that_ignores_sigint_and_sigterm_leaves_its_stack_in_its_log_and_is_killed(tmp_path):
+    script = ('import signal, time\n'
+              'from remus_msgs_py.process import enable_stack_dumps\n'
+              'enable_stack_dumps()\n'
+              'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
+              'signal.signal(signal.SIGTERM, signal.SIG_IGN)\n'
+              'def stuck_in_shutdown():\n'
+              '    while True: time.sleep(0.05)\n'
+              'print("ready", flush=True)\n'
+              'stuck_in_shutdown()\n')
+    polite = ProcessSpec('polite', (sys.executable, '-c', 'import time; time.sleep(60)'))
+    children = [start(ProcessSpec('stuck', (sys.executable, '-c', script)), dict(os.environ), tmp_path),
+                start(polite, dict(os.environ), tmp_path)]
+    end = time.monotonic() + 10
+    while 'ready' not in (tmp_path / 'stuck.log').read_text() and time.monotonic() < end:
+        time.sleep(0.05)
+    stop_all(children, int_deadline=0.3, term_deadline=0.3)
+    stuck, polite_child = children
+    assert stuck.killed and stuck.popen.returncode == -9
+    assert 'in stuck_in_shutdown' in (tmp_path / 'stuck.log').read_text()
+    assert not polite_child.killed and polite_child.popen.returncode == -2  # SIGINT sufficed
+    from remus_mission.launch.orchestrate import stop_failure
+    assert 'did not stop on SIGINT or SIGTERM' in stop_failure(stuck)
+
+
+STUBBORN = ('import json, signal, sys, time\n'
+            'from remus_msgs_py.process import enable_stack_dumps\n'
+            'enable_stack_dumps()\n'
+            'signal.signal(signal.SIGINT, signal.SIG_IGN)\n'
+            'signal.signal(signal.SIGTERM, signal.SIG_IGN)\n'
+            'open(sys.argv[1], "w").write(json.dumps({"completed": True}))  # the mission "ends"\n'
+            'while True: time.sleep(0.05)\n')
+
+
+@pytest.mark.parametrize('stop_first', [False, True])
+def test_a_process_that_hangs_after_a_completed_mission_warns_unless_it_is_stopped_first(tmp_path, stop_first):
+    from remus_mission.launch.orchestrate import execute
+    spec = ProcessSpec('stubborn', (sys.executable, '-c', STUBBORN, str(tmp_path / 'mission.json')),
+                       required=False, stop_first=stop_first)
+    result = execute(plan(tmp_path, nodes=(), extra=(spec,)))
+    assert result.outcome == {'completed': True} and result.exit_codes == {'stubborn': -9}
+    assert 'File "<string>", line 7' in (tmp_path / 'stubborn.log').read_text()  # where it hung
+    if stop_first:  # a recorder that hangs may not have closed its bag: the run fails
+        assert not result.ok and result.failed == 'stubborn' and not result.warnings
+    else:
+        assert result.ok and result.failed is None
+        assert result.warnings == ('stubborn did not stop on SIGINT or SIGTERM and was killed '
+                                   "(exit code -9; its threads' stacks end stubborn.log)",)

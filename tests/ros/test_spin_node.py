@@ -53,3 +53,26 @@ def test_spin_node_exit_codes(domain, how, code):
     assert out.returncode == code, out.stderr
     if how == 'bug':
         assert 'a real bug' in out.stderr
+
+
+def test_a_spinning_node_dumps_its_stack_on_the_dump_signal_and_goes_on_to_a_clean_ctrl_c(domain, tmp_path):
+    import signal
+    import time
+    from remus_msgs_py.process import STACK_DUMP_SIGNAL
+    log = tmp_path / 'probe.log'
+    with open(log, 'wb') as out:
+        proc = subprocess.Popen([sys.executable, '-c', NODE, 'spin'], stdout=out, stderr=subprocess.STDOUT,
+                                env=ros_env(domain))
+        try:
+            time.sleep(3.0)  # started and spinning (the probe's poll does nothing for 'spin')
+            proc.send_signal(STACK_DUMP_SIGNAL)
+            time.sleep(1.0)
+            assert proc.poll() is None  # the dump does not stop the node
+            proc.send_signal(signal.SIGINT)
+            assert proc.wait(timeout=20) == 0
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    text = log.read_text()
+    assert 'Current thread' in text and 'in spin_node' in text, text

@@ -124,7 +124,9 @@ def main(args: argparse.Namespace) -> int:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
                 'rate': args.rate, 'wall': result.wall, 'exit_codes': result.exit_codes,
-                'failed': result.failed, 'message': result.message}
+                'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
+    for warning in result.warnings:
+        print(f'remus-sim run: warning: {warning}', file=sys.stderr)
     if result.interrupted:
         _write_summary(run_dir, {'run': run_info})
         print('remus-sim run: interrupted; every node stopped', file=sys.stderr)

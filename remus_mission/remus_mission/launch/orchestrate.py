@@ -59,7 +59,12 @@ class RunPlan:
 
 @dataclass(frozen=True)
 class RunResult:
-    """How a run ended. ``failed`` names the process that died or stalled (None: none did)."""
+    """How a run ended. ``failed`` names the process that died or stalled (None: none did).
+
+    ``warnings`` name processes that hung at the end of a completed run and were killed, which
+    does not fail it: the mission node had written its files and the recorder (a ``stop_first``
+    process, whose hang does fail the run) had closed its bag before they were signalled.
+    """
 
     ok: bool
     outcome: dict[str, Any] | None
@@ -68,6 +73,7 @@ class RunResult:
     exit_codes: dict[str, int | None]
     wall: float
     interrupted: bool = False
+    warnings: tuple[str, ...] = ()
 
 
 def run_clock_period(mode: Mode, requested: float | None) -> float:
@@ -183,13 +189,24 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
         stop_all(children)
     wall = time.monotonic() - t0
     codes = {ch.name: ch.returncode() for ch in children}
+    warnings: list[str] = []
     if failed is None and not interrupted:
-        bad = [n for n, rc in codes.items() if rc not in (0,)]
-        if bad:
-            failed = bad[0]
-            message = f'{bad[0]} exited with code {codes[bad[0]]} when stopped'
+        for ch in (ch for ch in children if ch.returncode() != 0):
+            if ch.killed and outcome is not None and not ch.spec.stop_first:
+                warnings.append(stop_failure(ch))
+            else:
+                failed, message = ch.name, stop_failure(ch)
+                break
     ok = failed is None and not interrupted and outcome is not None
-    return RunResult(ok, outcome, failed, message, codes, wall, interrupted)
+    return RunResult(ok, outcome, failed, message, codes, wall, interrupted, tuple(warnings))
+
+
+def stop_failure(child: Child) -> str:
+    """Why a child's exit at the end of a run is a failure."""
+    if child.killed:
+        return (f'{child.name} did not stop on SIGINT or SIGTERM and was killed '
+                f'(exit code {child.returncode()}; its threads\' stacks end {child.log_path.name})')
+    return f'{child.name} exited with code {child.returncode()} when stopped'
 
 
 def summarize_run(s: Scenario, run_dir: Path, outcome: dict[str, Any]) -> RunMetrics:
@@ -208,5 +225,5 @@ def failure_report(result: RunResult, run_dir: Path, lines: int = 20) -> str:
     return '\n'.join(out)
 
 
-__all__ += ['cpus_for', 'failure_report', 'lagging', 'participants']
+__all__ += ['cpus_for', 'failure_report', 'lagging', 'participants', 'stop_failure']
 

@@ -4,7 +4,9 @@ Each node is its own OS process in its own process group (a new session), with t
 environment (the ROS wheels' ``LD_LIBRARY_PATH`` and ``_ROS_WHEELS_BOOTSTRAP_COMPLETE`` kept),
 ``ROS_DOMAIN_ID`` set and discovery limited to localhost; stdout and stderr go to the node's log
 file in the run folder. Stopping sends SIGINT to the group, then SIGTERM, then SIGKILL, each
-after a deadline, and only ever to the groups this launcher started.
+after a deadline, and only ever to the groups this launcher started. Before SIGKILL a child gets
+:data:`~remus_msgs_py.process.STACK_DUMP_SIGNAL`, on which a remus-sim process writes its
+threads' Python stacks to its log: a hang at shutdown then says where it hung.
 """
 from __future__ import annotations
 
@@ -15,6 +17,8 @@ import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Mapping, Sequence
+
+from remus_msgs_py.process import STACK_DUMP_SIGNAL
 
 __all__ = ['Child', 'ProcessSpec', 'child_env', 'start', 'stop_all', 'tail']
 
@@ -48,6 +52,8 @@ class Child:
     popen: subprocess.Popen[bytes]
     log_path: Path
     log: IO[bytes]
+    killed: bool = False
+    """True once it was sent SIGKILL because SIGINT and SIGTERM did not stop it."""
 
     @property
     def name(self) -> str:
@@ -108,17 +114,19 @@ def stop_all(children: Sequence[Child], *, int_deadline: float = 5.0, term_deadl
     _stop_group([ch for ch in children if not ch.spec.stop_first], int_deadline, term_deadline)
 
 
-def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: float) -> None:
+def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: float,
+                dump_wait: float = 1.0) -> None:
     for sig, deadline in ((signal.SIGINT, int_deadline), (signal.SIGTERM, term_deadline),
                           (signal.SIGKILL, 5.0)):
         live = [ch for ch in children if ch.popen.poll() is None]
         if not live:
             break
+        if sig == signal.SIGKILL:
+            _dump_stacks(live, dump_wait)
         for ch in live:
+            ch.killed = ch.killed or sig == signal.SIGKILL
             _signal_group(ch, sig)
-        end = time.monotonic() + deadline
-        while time.monotonic() < end and any(ch.popen.poll() is None for ch in live):
-            time.sleep(0.02)
+        _wait(live, deadline)
     for ch in children:
         try:
             os.killpg(ch.popen.pid, signal.SIGKILL)  # leftovers in the child's own group, if any
@@ -126,6 +134,22 @@ def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: f
             pass
         ch.popen.wait()
         ch.log.close()
+
+
+def _wait(children: Sequence[Child], deadline: float) -> None:
+    end = time.monotonic() + deadline
+    while time.monotonic() < end and any(ch.popen.poll() is None for ch in children):
+        time.sleep(0.02)
+
+
+def _dump_stacks(children: Sequence[Child], wait: float) -> None:
+    """Ask each child (its main process only) for a stack dump into its log; give it ``wait`` s."""
+    for ch in children:
+        try:
+            os.kill(ch.popen.pid, STACK_DUMP_SIGNAL)
+        except ProcessLookupError:
+            pass
+    _wait(children, wait)  # a process without the handler dies of the signal: as good
 
 
 def tail(path: Path, lines: int = 20) -> str:
