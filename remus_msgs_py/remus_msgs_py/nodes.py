@@ -12,6 +12,7 @@ from __future__ import annotations
 import sys
 from typing import Any, Callable, Sequence
 
+from .callback_cpu import instrument
 from .process import prepare
 
 __all__ = ['BadMessages', 'NodeExit', 'SHUTDOWN_TIMEOUT', 'spin_node']
@@ -53,6 +54,8 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
 
     A :class:`NodeExit` ends the spin, is logged by the node's logger and becomes the exit code;
     a bad parameter (ValueError while the node is built) is one line on stderr and exit code 2.
+    With ``REMUS_CALLBACK_CPU=1`` the node logs its callbacks' CPU at the end
+    (:mod:`remus_msgs_py.callback_cpu`).
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException
@@ -63,9 +66,11 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
     rclpy.init(args=list(sys.argv if args is None else args))
     node = None
     executor = None
+    cpu = None
     code = 0
     try:
         node = factory()
+        cpu = instrument(node)
         executor = EventsExecutor()
         executor.add_node(node)
         poll = getattr(node, 'poll', None)
@@ -96,6 +101,8 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
         else:
             print(f'error: {exc}', file=sys.stderr)
     finally:
+        if cpu is not None:
+            node.get_logger().info(f'callback CPU per call: {cpu.summary()}')
         _tear_down(rclpy, executor, node)
     return code
 

@@ -76,3 +76,12 @@ def test_a_spinning_node_dumps_its_stack_on_the_dump_signal_and_goes_on_to_a_cle
                 proc.wait()
     text = log.read_text()
     assert 'Current thread' in text and 'in spin_node' in text, text
+
+
+def test_callback_cpu_accounting_is_logged_when_asked(domain):
+    from remus_msgs_py.callback_cpu import ENV
+    out = subprocess.run([sys.executable, '-c', NODE, 'callback_exit'], capture_output=True, text=True,
+                         timeout=60, env={**ros_env(domain), ENV: '1'})
+    assert out.returncode == 5, out.stderr
+    line = next(line for line in out.stderr.splitlines() if 'callback CPU per call:' in line)
+    assert 'callback on_probe: 1 calls' in line and 'publish /probe: ' in line
