@@ -191,7 +191,9 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
     codes = {ch.name: ch.returncode() for ch in children}
     warnings: list[str] = []
     if failed is None and not interrupted:
-        for ch in (ch for ch in children if ch.returncode() != 0):
+        for ch in children:
+            if ch.returncode() == 0:
+                continue
             if ch.killed and outcome is not None and not ch.spec.stop_first:
                 warnings.append(stop_failure(ch))
             else:

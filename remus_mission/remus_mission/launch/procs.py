@@ -114,17 +114,17 @@ def stop_all(children: Sequence[Child], *, int_deadline: float = 5.0, term_deadl
     _stop_group([ch for ch in children if not ch.spec.stop_first], int_deadline, term_deadline)
 
 
-def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: float,
-                dump_wait: float = 1.0) -> None:
+def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: float) -> None:
     for sig, deadline in ((signal.SIGINT, int_deadline), (signal.SIGTERM, term_deadline),
                           (signal.SIGKILL, 5.0)):
         live = [ch for ch in children if ch.popen.poll() is None]
         if not live:
             break
         if sig == signal.SIGKILL:
-            _dump_stacks(live, dump_wait)
+            _dump_stacks(live)
+            for ch in live:
+                ch.killed = True
         for ch in live:
-            ch.killed = ch.killed or sig == signal.SIGKILL
             _signal_group(ch, sig)
         _wait(live, deadline)
     for ch in children:
@@ -142,14 +142,18 @@ def _wait(children: Sequence[Child], deadline: float) -> None:
         time.sleep(0.02)
 
 
-def _dump_stacks(children: Sequence[Child], wait: float) -> None:
-    """Ask each child (its main process only) for a stack dump into its log; give it ``wait`` s."""
+STACK_DUMP_WAIT = 1.0
+"""Seconds given to a child to write its stacks to its log before SIGKILL."""
+
+
+def _dump_stacks(children: Sequence[Child]) -> None:
+    """Ask each child (its main process only) for a stack dump into its log, and wait for it."""
     for ch in children:
         try:
             os.kill(ch.popen.pid, STACK_DUMP_SIGNAL)
         except ProcessLookupError:
             pass
-    _wait(children, wait)  # a process without the handler dies of the signal: as good
+    _wait(children, STACK_DUMP_WAIT)  # a process without the handler dies of the signal: as good
 
 
 def tail(path: Path, lines: int = 20) -> str:
