@@ -2,8 +2,8 @@
 
 Set ``REMUS_CALLBACK_CPU=1`` in a node's environment (``remus-sim run`` passes its own on to
 every node) and :func:`spin_node <remus_msgs_py.nodes.spin_node>` wraps the node's
-subscription callbacks and publishers' ``publish`` with :func:`time.thread_time`, then logs
-one line at the end: calls and mean thread CPU [us] per callback and per published topic.
+subscription callbacks and publishers' ``publish`` with :func:`time.thread_time`, then writes
+one line to stderr (the node's log) at the end: calls and mean thread CPU [us] per callback and per published topic.
 
 Thread CPU, not wall time: in lockstep on one CPU a publish often hands the CPU to the process
 it woke, and wall time would count that process's work too. A callback's figure includes the
@@ -25,7 +25,7 @@ ENV = 'REMUS_CALLBACK_CPU'
 
 
 class CallbackCpu:
-    """Calls and thread-CPU seconds per name (``callback on_state``, ``publish /topic``)."""
+    """Calls and thread-CPU seconds per name (``callback on_state /topic``, ``publish /topic``)."""
 
     def __init__(self) -> None:
         self.totals: dict[str, list[float]] = {}
@@ -54,8 +54,8 @@ def instrument(node: Any, environ: Mapping[str, str] = os.environ) -> CallbackCp
         return None
     cpu = CallbackCpu()
     for sub in node.subscriptions:
-        name = getattr(sub.callback, '__name__', sub.topic_name)
-        sub.callback = _same_arguments(sub.callback, cpu.timed(f'callback {name}', sub.callback))
+        name = f"callback {getattr(sub.callback, '__name__', '?')} {sub.topic_name}"
+        sub.callback = _same_arguments(sub.callback, cpu.timed(name, sub.callback))
     for pub in node.publishers:
         pub.publish = cpu.timed(f'publish {pub.topic_name}', pub.publish)
     return cpu

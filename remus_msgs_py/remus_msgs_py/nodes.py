@@ -101,8 +101,8 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
         else:
             print(f'error: {exc}', file=sys.stderr)
     finally:
-        if cpu is not None:
-            node.get_logger().info(f'callback CPU per call: {cpu.summary()}')
+        if cpu is not None:  # not the node's logger: after Ctrl-C its /rosout publish fails
+            print(f'[{node.get_name()}] callback CPU per call: {cpu.summary()}', file=sys.stderr)
         _tear_down(rclpy, executor, node)
     return code
 
@@ -115,8 +115,13 @@ def _tear_down(rclpy: Any, executor: Any, node: Any) -> None:
     when the function returned. ``shutdown`` clears those callbacks now and returns once no
     spin is running.
     """
-    if executor is not None:
-        executor.shutdown(timeout_sec=SHUTDOWN_TIMEOUT)
-    if node is not None:
-        node.destroy_node()
-    rclpy.try_shutdown()
+    steps = [lambda: executor.shutdown(timeout_sec=SHUTDOWN_TIMEOUT)] if executor is not None else []
+    steps += [node.destroy_node] if node is not None else []
+    for step in [*steps, rclpy.try_shutdown]:
+        try:
+            step()
+        except RuntimeError:
+            # rclpy's signal handler shuts the context down from its own thread, which may land
+            # between try_shutdown's check and its shutdown: harmless once the context is gone
+            if rclpy.ok():
+                raise

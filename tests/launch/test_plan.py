@@ -138,9 +138,9 @@ def test_a_child_that_ignores_sigint_and_sigterm_leaves_its_stack_in_its_log_and
         time.sleep(0.05)
     stop_all(children, int_deadline=0.3, term_deadline=0.3)
     stuck, polite_child = children
-    assert stuck.killed and stuck.popen.returncode == -9
+    assert stuck.hung and stuck.popen.returncode == -9
     assert 'in stuck_in_shutdown' in (tmp_path / 'stuck.log').read_text()
-    assert not polite_child.killed and polite_child.popen.returncode == -2  # SIGINT sufficed
+    assert not polite_child.hung and polite_child.popen.returncode == -2  # SIGINT sufficed
     from remus_mission.launch.orchestrate import stop_failure
     assert 'did not stop on SIGINT or SIGTERM' in stop_failure(stuck)
 
@@ -166,5 +166,5 @@ def test_a_process_that_hangs_after_a_completed_mission_warns_unless_it_is_stopp
         assert not result.ok and result.failed == 'stubborn' and not result.warnings
     else:
         assert result.ok and result.failed is None
-        assert result.warnings == ('stubborn did not stop on SIGINT or SIGTERM and was killed '
-                                   "(exit code -9; its threads' stacks end stubborn.log)",)
+        assert result.warnings == ('stubborn did not stop on SIGINT or SIGTERM (exit code -9; a remus-sim '
+                                   "process writes its threads' stacks at the end of stubborn.log)",)

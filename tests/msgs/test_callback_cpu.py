@@ -51,9 +51,9 @@ def test_callbacks_and_publishes_are_counted_with_their_thread_cpu():
         node.subscriptions[0].callback(i)
     node.subscriptions[1].callback('m', 'info')  # a two-argument callback still gets both
     assert node.pub.sent == [0, 1, 2] and node.got == [('m', 'info')]
-    calls, seconds = cpu.totals['callback on_in']
+    calls, seconds = cpu.totals['callback on_in /in']
     assert calls == 3 and 3 * 0.002 <= seconds < 3 * 0.02
-    assert cpu.totals['publish /out'][0] == 3 and cpu.totals['callback on_info'][0] == 1
+    assert cpu.totals['publish /out'][0] == 3 and cpu.totals['callback on_info /info'][0] == 1
     summary = cpu.summary()
-    assert summary.startswith('callback on_in: 3 calls, ')  # the most CPU first
+    assert summary.startswith('callback on_in /in: 3 calls, ')  # the most CPU first
     assert 'publish /out: 3 calls' in summary

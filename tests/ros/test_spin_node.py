@@ -25,6 +25,7 @@ NODE = textwrap.dedent('''
             super().__init__('probe')
             self.pub = self.create_publisher(String, 'probe', 1)
             self.create_subscription(String, 'probe', self.on_probe, 1)
+            print('ready', flush=True)  # prepare() ran before rclpy.init, so the dump handler is in
 
         def on_probe(self, msg):
             raise NodeExit(5, 'stopped from a callback')
@@ -58,13 +59,17 @@ def test_spin_node_exit_codes(domain, how, code):
 def test_a_spinning_node_dumps_its_stack_on_the_dump_signal_and_goes_on_to_a_clean_ctrl_c(domain, tmp_path):
     import signal
     import time
+    from remus_msgs_py.callback_cpu import ENV
     from remus_msgs_py.process import STACK_DUMP_SIGNAL
     log = tmp_path / 'probe.log'
     with open(log, 'wb') as out:
         proc = subprocess.Popen([sys.executable, '-c', NODE, 'spin'], stdout=out, stderr=subprocess.STDOUT,
-                                env=ros_env(domain))
+                                env={**ros_env(domain), ENV: '1'})
         try:
-            time.sleep(3.0)  # started and spinning (the probe's poll does nothing for 'spin')
+            end = time.monotonic() + 30
+            while 'ready' not in log.read_text() and time.monotonic() < end:
+                time.sleep(0.05)
+            time.sleep(0.5)  # into the spin (the probe's poll does nothing for 'spin')
             proc.send_signal(STACK_DUMP_SIGNAL)
             time.sleep(1.0)
             assert proc.poll() is None  # the dump does not stop the node
@@ -76,6 +81,8 @@ def test_a_spinning_node_dumps_its_stack_on_the_dump_signal_and_goes_on_to_a_cle
                 proc.wait()
     text = log.read_text()
     assert 'Current thread' in text and 'in spin_node' in text, text
+    # the CPU summary after Ctrl-C, written without the (shut down) /rosout publisher
+    assert '[probe] callback CPU per call: ' in text and 'rosout' not in text, text
 
 
 def test_callback_cpu_accounting_is_logged_when_asked(domain):
@@ -84,4 +91,4 @@ def test_callback_cpu_accounting_is_logged_when_asked(domain):
                          timeout=60, env={**ros_env(domain), ENV: '1'})
     assert out.returncode == 5, out.stderr
     line = next(line for line in out.stderr.splitlines() if 'callback CPU per call:' in line)
-    assert 'callback on_probe: 1 calls' in line and 'publish /probe: ' in line
+    assert 'callback on_probe /probe: 1 calls' in line and 'publish /probe: ' in line

@@ -62,7 +62,7 @@ class RunResult:
     """How a run ended. ``failed`` names the process that died or stalled (None: none did).
 
     ``warnings`` name processes that hung at the end of a completed run and were killed, which
-    does not fail it: the mission node had written its files and the recorder (a ``stop_first``
+    does not fail it (every one is named; ``failed`` is the first other bad exit): the mission node had written its files and the recorder (a ``stop_first``
     process, whose hang does fail the run) had closed its bag before they were signalled.
     """
 
@@ -194,20 +194,19 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
         for ch in children:
             if ch.returncode() == 0:
                 continue
-            if ch.killed and outcome is not None and not ch.spec.stop_first:
+            if ch.hung and outcome is not None and not ch.spec.stop_first:
                 warnings.append(stop_failure(ch))
-            else:
+            elif failed is None:
                 failed, message = ch.name, stop_failure(ch)
-                break
     ok = failed is None and not interrupted and outcome is not None
     return RunResult(ok, outcome, failed, message, codes, wall, interrupted, tuple(warnings))
 
 
 def stop_failure(child: Child) -> str:
     """Why a child's exit at the end of a run is a failure."""
-    if child.killed:
-        return (f'{child.name} did not stop on SIGINT or SIGTERM and was killed '
-                f'(exit code {child.returncode()}; its threads\' stacks end {child.log_path.name})')
+    if child.hung:
+        return (f'{child.name} did not stop on SIGINT or SIGTERM (exit code {child.returncode()}; '
+                f'a remus-sim process writes its threads\' stacks at the end of {child.log_path.name})')
     return f'{child.name} exited with code {child.returncode()} when stopped'
 
 

@@ -52,8 +52,8 @@ class Child:
     popen: subprocess.Popen[bytes]
     log_path: Path
     log: IO[bytes]
-    killed: bool = False
-    """True once it was sent SIGKILL because SIGINT and SIGTERM did not stop it."""
+    hung: bool = False
+    """True once SIGINT and SIGTERM, each with its deadline, did not stop it."""
 
     @property
     def name(self) -> str:
@@ -121,9 +121,9 @@ def _stop_group(children: Sequence[Child], int_deadline: float, term_deadline: f
         if not live:
             break
         if sig == signal.SIGKILL:
-            _dump_stacks(live)
             for ch in live:
-                ch.killed = True
+                ch.hung = True
+            _dump_stacks(live)
         for ch in live:
             _signal_group(ch, sig)
         _wait(live, deadline)
