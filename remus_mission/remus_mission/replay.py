@@ -66,6 +66,10 @@ class ReplayOptions:
         if len(set(targets)) != len(targets):
             raise ValueError(f'remap sends two topics to one name: {sorted(targets)}')
 
+    @property
+    def plays_recorded_clock(self) -> bool:
+        """A recorded /clock goes out as /clock (not remapped away), so it drives the clock."""
+        return dict(self.remap).get(c.CLOCK.name, c.CLOCK.name) == c.CLOCK.name
 
     def topic_filter(self) -> TopicFilter:
         """``topics``, ``regex`` and ``exclude`` as a :class:`~remus_mission.topics.TopicFilter`."""
@@ -158,7 +162,6 @@ def plan_steps(messages: Iterable[RawMessage], options: ReplayOptions, *, first_
     their last message before the offset, played in the first step."""
     offset_ns = first_ns + int(round(options.start_offset * 1e9))
     keep = frozenset(latched)
-    clock_played = dict(options.remap).get(c.CLOCK.name, c.CLOCK.name) == c.CLOCK.name
     held: dict[str, RawMessage] = {}
     group: list[RawMessage] = []
     start_ns: int | None = None
@@ -169,7 +172,7 @@ def plan_steps(messages: Iterable[RawMessage], options: ReplayOptions, *, first_
         if start_ns is None:
             start_ns = log_ns
         ordered = sorted(batch, key=lambda m: step_rank(m.topic))
-        has_clock = clock_played and any(m.topic == c.CLOCK.name for m in ordered)
+        has_clock = options.plays_recorded_clock and any(m.topic == c.CLOCK.name for m in ordered)
         due = (log_ns - start_ns) / 1e9 / options.rate if options.rate > 0.0 else 0.0
         return Step(due, log_ns, tuple((m.topic, m.data, m.publish_time_ns) for m in ordered),
                     None if has_clock or not options.clock else clock_cdr(log_ns))

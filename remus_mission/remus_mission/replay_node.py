@@ -97,8 +97,7 @@ class Player(Node):
             self.report.published[out] = 0
         self.clock_pub = None  # for the steps without a recorded /clock
         if options.clock:
-            self.clock_pub = self.pubs.get(c.CLOCK.name) if self.remap.get(
-                c.CLOCK.name, c.CLOCK.name) == c.CLOCK.name else None
+            self.clock_pub = self.pubs.get(c.CLOCK.name) if options.plays_recorded_clock else None
             if self.clock_pub is None:
                 from rosgraph_msgs.msg import Clock
                 self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
