@@ -16,19 +16,24 @@ steps: for the suite between the progress samples the mission wrote there, for t
 between its own marks), which leaves out the first seconds after discovery, when every process
 of the suite is still taking graph updates and runs slower. Usage::
 
-    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps N] [--cpu 0]
+    /work/venv/bin/python bench/bench_lockstep.py [--scenario appendix_a] [--steps N] [--cpu N | --no-pin]
                                                  [--record [--recorder real|standin]] [--repeat N]
-                                                 [--clock-period S]
+                                                 [--clock-period S] [--compute laws|lookup|both]
 
 ``--record`` adds the recorder ``remus-sim run`` starts (an MCAP bag, a lagging lockstep
 participant that acks once it holds every message of the step; the dynamics, and the ring's,
 run at most 32 steps ahead of it) to both the suite and the ring; ``--recorder standin`` uses
-this file's raw subscriber acking on the state instead. ``--cpu 0`` pins every process to CPU 0
-and the recorder to the other CPUs (the launcher's ``cpus``). Both sides publish and take the per-step messages as
+this file's raw subscriber acking on the state instead. Both sides are pinned as ``remus-sim
+run`` pins a lockstep run: every process on one CPU (the least busy one no other run holds, or
+``--cpu N``) and the recorder on the other CPUs; ``--no-pin`` pins nothing. Both sides publish and take the per-step messages as
 hand-encoded CDR (:mod:`remus_msgs_py.cdr`), so the ring stays a fair baseline. ``--repeat N``
 keeps the fastest of N alternating runs of each side (the machine may be shared).
 ``--clock-period S`` sets the simulated time between /clock messages on both sides (default:
 ``remus-sim run``'s lockstep default, :data:`remus_mission.launch.orchestrate.CLOCK_PERIOD`).
+``--compute lookup`` runs the suite with the thesis's laws looked up in tables of the
+in-process run instead of computed (``bench/lookup/sitecustomize.py``): the same messages and
+bookkeeping, none of the laws' arithmetic. ``--compute both`` runs a suite of each kind in every
+repetition and prints what the laws cost (laws / lookup) apart from the rest (lookup / ring).
 """
 from __future__ import annotations
 
@@ -37,6 +42,7 @@ import json
 import math
 import os
 import re
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -303,10 +309,12 @@ def steady_rate(seen: list[tuple[float, float]], sim: float, dt: float) -> float
 
 
 def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
-              recorder: str = 'standin', clock_period: float | None = None) -> dict[str, float]:
+              recorder: str = 'standin', clock_period: float | None = None,
+              lookup: bool = False) -> dict[str, float]:
     """The suite through the launcher's Python API (what ``remus-sim run`` calls); with ``record``
     a recorder stand-in (this file's ``recorder`` role: every contract topic, raw) is an extra
-    lockstep participant, as the real recorder will be."""
+    lockstep participant, as the real recorder will be. With ``lookup`` the nodes look the
+    laws' results up instead of computing them (``bench/lookup/sitecustomize.py``)."""
     from remus_mission.launch.orchestrate import RunPlan, execute
     from remus_mission.launch.procs import ProcessSpec
     from remus_mission.scenario import find_scenario, load_scenario
@@ -320,9 +328,21 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
             extra = (ProcessSpec('recorder', (sys.executable, __file__, '--role', 'recorder', '--record'),
                                  participant='recorder', lag=RECORDER_LAG, stop_first=True),) if record else ()
         seen: list[tuple[float, float]] = []  # (mission wall [s], sim time [s]) as it wrote them
-        result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
-                                 cpus=tuple(cpus) if cpus else None, clock_period=clock_period),
-                         progress=lambda p, _: seen.append((float(p['wall']), float(p['t']))))
+        saved = {k: os.environ.get(k) for k in ('PYTHONPATH', 'REMUS_BENCH_LOOKUP')}
+        if lookup:  # the children inherit these (remus_mission.launch.procs.child_env)
+            os.environ['PYTHONPATH'] = os.pathsep.join(
+                [str(Path(__file__).parent / 'lookup'), *filter(None, [saved['PYTHONPATH']])])
+            os.environ['REMUS_BENCH_LOOKUP'] = scenario
+        try:
+            result = execute(RunPlan(scenario=s, run_dir=run_dir, domain_id=domain, extra=extra,
+                                     cpus=tuple(cpus) if cpus else None, clock_period=clock_period),
+                             progress=lambda p, _: seen.append((float(p['wall']), float(p['t']))))
+        finally:
+            for k, v in saved.items():
+                if v is None:
+                    os.environ.pop(k, None)
+                else:
+                    os.environ[k] = v
         if not result.ok:
             raise SystemExit(f'suite run failed: {result.message}\n' + (run_dir / 'dynamics.log').read_text()[-2000:])
         start = stop = None
@@ -350,7 +370,10 @@ def main() -> int:
     ap.add_argument('--steps', type=int, default=0,
                     help="bare ring steps (default: as many as the suite's run, 3000 with --only ring)")
     ap.add_argument('--scenario', default='appendix_a')
-    ap.add_argument('--cpu', type=int, action='append', default=None, help='pin every process (repeatable)')
+    ap.add_argument('--cpu', type=int, action='append', default=None,
+                    help="pin every process (repeatable; default: as remus-sim run in lockstep, the "
+                         'least busy CPU no other run holds)')
+    ap.add_argument('--no-pin', action='store_true', help='pin nothing (remus-sim run --no-pin)')
     ap.add_argument('--domain-id', type=int, default=90 + os.getpid() % 10)
     ap.add_argument('--record', action='store_true',
                     help='add a recorder stand-in (subscribes to every contract topic, acks each state) '
@@ -366,19 +389,33 @@ def main() -> int:
                          "run's lockstep default)")
     ap.add_argument('--clock-interval', type=float, default=0.0, help=argparse.SUPPRESS)  # a ring role's
     ap.add_argument('--only', choices=('ring', 'suite'), default=None, help='measure one side only')
+    ap.add_argument('--compute', choices=('laws', 'lookup', 'both'), default='laws',
+                    help="laws: the nodes compute the thesis's laws (default); lookup: they look "
+                         'the results up in tables of the in-process run (bench/lookup/), which '
+                         'leaves every message and all other per-step work as it is; both: a '
+                         'suite of each kind in every repetition')
     a = ap.parse_args()
     if a.role:
         return ring_role(a.role, a.steps, a.out, not a.record, a.clock_interval)
+    from remus_mission.launch.cpu import acquire_cpu
     from remus_mission.launch.orchestrate import run_clock_period
     from remus_msgs_py.lockstep import clock_interval
+    cpu_lock = None
+    if a.cpu is None and not a.no_pin:  # what remus-sim run does in lockstep
+        cpu_lock = acquire_cpu()
+        a.cpu = [cpu_lock.cpu] if cpu_lock is not None else None
+    print(f'pinned to CPU {a.cpu}' if a.cpu else 'not pinned', file=sys.stderr)
     clock_period = run_clock_period('lockstep', a.clock_period)
     interval = clock_interval(clock_period, 0.0625)  # the ring steps at the suite's dt
-    rings, suites = [], []
+    rings, suites, lookups = [], [], []
     print(f'load average before: {os.getloadavg()[0]:.2f}', file=sys.stderr)
     for _ in range(max(1, a.repeat)):
         if a.only != 'ring':
             suites.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder,
-                                    clock_period))
+                                    clock_period, a.compute == 'lookup'))
+        if a.only != 'ring' and a.compute == 'both':
+            lookups.append(run_suite(a.scenario, a.domain_id, a.cpu, a.record, a.recorder,
+                                     clock_period, lookup=True))
         if a.only != 'suite':  # as many steps as the suite ran, so both meet the same machine
             steps = a.steps or (suites[-1]['steps'] if suites else 3000)
             rings.append(run_ring(steps, a.domain_id, a.cpu, a.record, a.recorder, a.scenario,
@@ -410,9 +447,18 @@ def main() -> int:
     print(f"steady part (10-90 % of the steps): ring {steady_ring:.0f}, suite {steady_suite:.0f} steps/s, "
           f"ratio {steady:.3f}; pairs " + ' '.join(
               f"{s['steady_steps_per_s'] / r['steady_steps_per_s']:.2f}" for s, r in zip(suites, rings)))
+    if lookups:
+        pairs = [lk['steps_per_s'] / r['steps_per_s'] for lk, r in zip(lookups, rings)]
+        laws = [su['steps_per_s'] / lk['steps_per_s'] for su, lk in zip(suites, lookups)]
+        print(f"suite, laws looked up: fastest {best(lookups)['steps_per_s']:.0f} steps/s; per repetition "
+              'lookup / ring ' + ' '.join(f'{v:.2f}' for v in pairs) + f' (median {statistics.median(pairs):.2f}), '
+              'laws / lookup ' + ' '.join(f'{v:.2f}' for v in laws) + f' (median {statistics.median(laws):.2f})')
+    pairs = [su['steps_per_s'] / r['steps_per_s'] for su, r in zip(suites, rings)]
+    print(f'median of the pairs suite / ring: {statistics.median(pairs):.2f}')
     print(json.dumps({'ring': ring, 'suite': suite, 'ratio': ratio, 'steady_ratio': steady,
+                      'lookup': best(lookups) if lookups else None,
                       'cpus': a.cpu, 'record': a.record,
-                      'clock_period': clock_period,
+                      'clock_period': clock_period, 'compute': a.compute,
                       'recorder': a.recorder if a.record else None}))
     return 0
 

@@ -7,6 +7,7 @@ checks exit codes, the run folder and that no process was left behind.
 from __future__ import annotations
 
 import json
+import os
 import signal
 import subprocess
 import sys
@@ -51,6 +52,7 @@ def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path
     assert summary['completed'] and summary['run']['exit_codes'] == {
         'mission': 0, 'autopilot': 0, 'sonar': 0, 'dynamics': 0, 'recorder': 0}  # run records by default
     assert summary['psi_oa_max_deg'] > 1.0  # the sonar saw the cluster and the avoidance acted
+    assert len(summary['run']['cpus'] or [0]) == 1  # lockstep pins the nodes to one CPU, if one is free
     assert_no_orphans(run_dir)
 
 
@@ -148,15 +150,20 @@ def test_realtime_mode_completes_paced_by_the_wall_clock(tmp_path, domain):
     doc = json.loads(proc.stdout)
     assert doc['completed']
     assert wall >= doc['mission_time'] / 8 * 0.9  # paced: not faster than the rate allows
+    assert json.loads((run_dir / 'summary.json').read_text())['run']['cpus'] is None  # not pinned
     assert_no_orphans(run_dir)
 
 
-def test_two_runs_on_one_machine_get_different_domains(tmp_path):
+def test_two_runs_on_one_machine_get_different_domains_and_cpus(tmp_path):
     procs = [subprocess.Popen(sim_command('run', OBSTACLE, '--run-dir', str(tmp_path / n)),
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for n in ('a', 'b')]
     for p in procs:
         _, err = p.communicate(timeout=120)
         assert p.returncode == 0, err
-    domains = {json.loads((tmp_path / n / 'summary.json').read_text())['run']['domain_id'] for n in 'ab'}
-    assert len(domains) == 2
+    runs = [json.loads((tmp_path / n / 'summary.json').read_text())['run'] for n in 'ab']
+    assert len({r['domain_id'] for r in runs}) == 2
+    pinned = [r['cpus'] for r in runs if r['cpus'] is not None]
+    assert all(len(c) == 1 for c in pinned) and len({c[0] for c in pinned}) == len(pinned)  # never shared
+    if len(os.sched_getaffinity(0)) >= 2:
+        assert len(pinned) == 2, runs

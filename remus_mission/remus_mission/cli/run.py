@@ -18,7 +18,9 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..launch.cpu import CpuLock, acquire_cpu
 from ..launch.domain import acquire_domain
+from ..launch.locks import hold
 from ..launch.node_params import NODE_NAMES
 from ..launch.orchestrate import RunPlan, execute, failure_report, summarize_run
 from ..launch.procs import ProcessSpec
@@ -52,9 +54,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument('--force', action='store_true', help='reuse a non-empty --run-dir')
     parser.add_argument('--timeout', type=float, default=10.0, metavar='S',
                         help='seconds a participant may stay silent before the run fails (default 10)')
-    parser.add_argument('--cpu', type=int, action='append', default=None, metavar='N',
-                        help='pin every node to CPU N (repeatable; default: no pinning); a lagging '
-                             'participant (the recorder in lockstep) goes to the other CPUs, if any')
+    pin = parser.add_mutually_exclusive_group()
+    pin.add_argument('--cpu', type=int, action='append', default=None, metavar='N',
+                     help='pin every node to CPU N (repeatable); a lagging participant (the recorder '
+                          'in lockstep) goes to the other CPUs, if any. Default in lockstep: the '
+                          'least busy CPU no other remus-sim run holds; in realtime: no pinning')
+    pin.add_argument('--no-pin', action='store_true',
+                     help='do not pin the nodes to a CPU (lockstep pins them by default)')
     parser.add_argument('--clock-period', type=float, default=None, metavar='S',
                         help='simulated seconds between /clock messages, 0 = every step (default: '
                              '1 in lockstep, where every node answers stamped states, 0 in realtime)')
@@ -93,6 +99,7 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
+    cpus, cpu_locks = _pinning(args)  # (a bad --cpu fails before the run folder is made)
     try:
         run_dir = make_run_dir(scenario.name, args.run_dir, force=args.force)
     except FileExistsError as exc:
@@ -108,22 +115,25 @@ def main(args: argparse.Namespace) -> int:
         extra.extend(hook(args, run_dir))
     plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
                    rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
-                   cpus=tuple(args.cpu) if args.cpu else None, wall_limit=args.wall_limit,
+                   cpus=cpus, wall_limit=args.wall_limit,
                    node_args=node_args, clock_period=args.clock_period)
     tty = sys.stderr.isatty()
     if not args.json:
         print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
-              + (f' at {args.rate}x' if args.mode == 'realtime' else '') + ')', file=sys.stderr)
+              + (f' at {args.rate}x' if args.mode == 'realtime' else '')
+              + (f", nodes on CPU {','.join(map(str, cpus))}" if cpus else '') + ')', file=sys.stderr)
     if 'mission' not in nodes:
         print('no mission node: the run ends with Ctrl-C or when a node exits', file=sys.stderr)
     try:
         result = execute(plan, progress=_progress_printer(sys.stderr) if tty else None)
     finally:
         lock.release()
+        for held in cpu_locks:
+            held.release()
     if tty:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
-                'rate': args.rate, 'wall': result.wall, 'exit_codes': result.exit_codes,
+                'rate': args.rate, 'cpus': list(cpus) if cpus else None, 'wall': result.wall, 'exit_codes': result.exit_codes,
                 'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
     for warning in result.warnings:
         print(f'remus-sim run: warning: {warning}', file=sys.stderr)
@@ -146,6 +156,27 @@ def main(args: argparse.Namespace) -> int:
         print(format_summary(scenario, metrics))
         print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
     return 0 if metrics.completed and not metrics.collision else 1
+
+
+def _pinning(args: argparse.Namespace) -> tuple[tuple[int, ...] | None, list[CpuLock]]:
+    """The nodes' CPUs and the CPU locks held for them (:mod:`..launch.cpu`).
+
+    ``--cpu`` CPUs are used as given and claimed where free, so a run choosing its own CPU
+    avoids them; a lockstep run without ``--cpu`` or ``--no-pin`` takes a free CPU of its own.
+    """
+    if args.cpu:
+        allowed = os.sched_getaffinity(0)
+        bad = sorted(set(args.cpu) - allowed)
+        if bad:
+            raise UsageError(f'--cpu {bad[0]}: this process may only use CPUs {sorted(allowed)}')
+        claims = [(n, hold(f'cpu-{n}')) for n in sorted(set(args.cpu))]
+        return tuple(args.cpu), [CpuLock(n, handle) for n, handle in claims if handle is not None]
+    if args.no_pin or args.mode != 'lockstep':
+        return None, []
+    own = acquire_cpu()
+    if own is None:
+        return None, []
+    return (own.cpu,), [own]
 
 
 def _node_args(remaps: list[str], params: list[str]) -> dict[str, tuple[str, ...]]:

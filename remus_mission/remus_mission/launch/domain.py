@@ -1,16 +1,15 @@
 """Pick a ROS domain id no other remus-sim run on this machine is using.
 
-Each run holds an exclusive ``flock`` on ``<tmp>/remus-sim-domain-<id>.lock`` for its lifetime;
-the lock vanishes with the process, so a crashed run never blocks an id. Ids 1..100 are used
+Each run holds ``<tmp>/remus-sim-domain-<id>.lock`` (:func:`remus_mission.launch.locks.hold`) for
+its lifetime; the lock vanishes with the process, so a crashed run never blocks an id. Ids 1..100 are used
 (all safe with localhost-only discovery).
 """
 from __future__ import annotations
 
-import fcntl
 import os
-import tempfile
-from pathlib import Path
 from typing import IO
+
+from .locks import hold
 
 __all__ = ['DomainLock', 'acquire_domain']
 
@@ -30,24 +29,13 @@ class DomainLock:
             self._handle = None
 
 
-def _try(domain_id: int) -> IO[str] | None:
-    path = Path(tempfile.gettempdir()) / f'remus-sim-domain-{domain_id}.lock'
-    handle = open(path, 'a', encoding='utf-8')
-    try:
-        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
-    except OSError:
-        handle.close()
-        return None
-    return handle
-
-
 def acquire_domain(requested: int | None = None) -> DomainLock:
     """Lock ``requested`` (raises RuntimeError if another run holds it) or the first free id.
 
     The search starts at an id derived from our pid, so concurrent launches rarely collide.
     """
     if requested is not None:
-        handle = _try(requested)
+        handle = hold(f'domain-{requested}')
         if handle is None:
             raise RuntimeError(f'domain id {requested} is in use by another remus-sim run')
         return DomainLock(requested, handle)
@@ -55,7 +43,7 @@ def acquire_domain(requested: int | None = None) -> DomainLock:
     offset = os.getpid() % span
     for k in range(span):
         domain_id = FIRST + (offset + k) % span
-        handle = _try(domain_id)
+        handle = hold(f'domain-{domain_id}')
         if handle is not None:
             return DomainLock(domain_id, handle)
     raise RuntimeError(f'every domain id {FIRST}..{LAST} is held by another remus-sim run')
