@@ -1,0 +1,96 @@
+"""What each of the thesis's laws costs per call in a node: warm caches against cold ones.
+
+In a lockstep run every node computes for a fraction of a millisecond between the other three
+on the same CPU, so its code and data are out of the caches each time it runs. This benchmark
+calls each law the way its node does, over the Appendix A mission's states, once with warm
+caches (each call right after the last: the baseline) and once after touching a buffer larger
+than the caches before every call (the other processes' turn). Printed: microseconds per call
+of each and their ratio. Usage::
+
+    .venv/bin/python bench/bench_cold.py [--evict-mb 4] [--every 3]
+
+The laws, as the nodes call them: the sonar's full-range ping (remus-sonar), the autopilot's
+step (guidance, avoidance, sliding mode; remus-autopilot), the integrator's step
+(remus-dynamics, with the kinematics cache it carries between steps), and the line-of-sight
+and switching rule the mission tracks progress with (remus-mission).
+"""
+from __future__ import annotations
+
+import argparse
+import time
+from typing import Callable
+
+import numpy as np
+
+from remus_autopilot.autopilot import initial_state, step
+from remus_autopilot.guidance import line_of_sight, waypoint_reached
+from remus_mission.runner import compile_scenario, initial_vehicle_state
+from remus_mission.scenario import find_scenario, load_scenario
+from remus_sonar.sonar import Sonar, ping
+
+
+def per_call_us(calls: list[Callable[[], object]], evict: Callable[[], None] | None) -> float:
+    """Mean microseconds of one call; ``evict`` (if given) runs before each, untimed."""
+    clock = time.perf_counter_ns
+    total = 0
+    for call in calls:
+        if evict is not None:
+            evict()
+        start = clock()
+        call()
+        total += clock() - start
+    return total / len(calls) / 1000.0
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--evict-mb', type=float, default=4.0,
+                        help='size of the buffer touched before each cold call [MiB] (default 4)')
+    parser.add_argument('--every', type=int, default=3, help='take every k-th state (default 3)')
+    a = parser.parse_args()
+    s = load_scenario(find_scenario('appendix_a'))
+    sim = compile_scenario(s)
+    sonar = Sonar.from_params(s.sonar, s.points)  # as remus-sonar builds it: full range
+    ap, track, guidance = sim.autopilot, sim.autopilot.track, sim.autopilot.guidance
+    # the mission's states and what each node holds at them, from the in-process loop
+    rows = []
+    x, memory, state = initial_vehicle_state(s), None, initial_state()
+    for _ in range(sim.steps + 1):
+        contacts = ping(sonar, x.north, x.east, x.psi)
+        cmd, next_state = step(ap, x, state, contacts.range, contacts.bearing)
+        rows.append((x, memory, state, contacts, cmd))
+        if next_state.complete:
+            break
+        x, memory = sim.step_dynamics(x, memory, cmd.rudder)
+        state = next_state
+    rows = rows[::a.every]
+    buffer = np.zeros(int(a.evict_mb * 2**20) // 8)
+
+    def evict() -> None:
+        buffer[::8] += 1.0  # one write per 64-byte line
+
+    laws: dict[str, list[Callable[[], object]]] = {
+        'sonar: ping, full range': [lambda x=x: ping(sonar, x.north, x.east, x.psi) for x, *_ in rows],
+        'autopilot: step': [lambda x=x, st=st, c=c: step(ap, x, st, c.range, c.bearing)
+                            for x, _, st, c, _ in rows],
+        'dynamics: integrator step': [lambda x=x, m=m, cmd=cmd: sim.step_dynamics(x, m, cmd.rudder)
+                                      for x, m, _, _, cmd in rows],
+        'mission: line of sight, eq. 45': [
+            lambda x=x, j=cmd.waypoint: waypoint_reached(
+                track, j, line_of_sight(track, j, x.north, x.east, guidance), guidance.look_ahead)
+            for x, _, _, _, cmd in rows],
+    }
+    print(f'{len(rows)} Appendix A states; {a.evict_mb:g} MiB touched before each cold call')
+    print(f"{'law':34s} {'warm [us]':>10s} {'cold [us]':>10s} {'cold / warm':>12s}")
+    total_warm = total_cold = 0.0
+    for name, calls in laws.items():
+        for call in calls[:50]:
+            call()  # the lazy first-call work (imports, specialisation) out of the figures
+        warm, cold = per_call_us(calls, None), per_call_us(calls, evict)
+        total_warm, total_cold = total_warm + warm, total_cold + cold
+        print(f'{name:34s} {warm:10.1f} {cold:10.1f} {cold / warm:12.2f}')
+    print(f"{'sum':34s} {total_warm:10.1f} {total_cold:10.1f} {total_cold / total_warm:12.2f}")
+
+
+if __name__ == '__main__':
+    main()
