@@ -64,7 +64,8 @@ def test_the_idle_time_gained_while_sampling_decides(tmp_path):
 
         def read_text(self, encoding: str) -> str:
             self.reads += 1
-            return stat.read_text() if self.reads == 1 else stat.read_text().replace('cpu4090 1 0 1 0', 'cpu4090 1 0 1 90')
+            text = stat.read_text()
+            return text if self.reads == 1 else text.replace('cpu4090 1 0 1 0', 'cpu4090 1 0 1 90')
 
     held = acquire_cpu(FAKE, Growing(), sample=0.0)  # type: ignore[arg-type]
     assert held is not None and held.cpu == 4090

@@ -133,7 +133,8 @@ def main(args: argparse.Namespace) -> int:
     if tty:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
-                'rate': args.rate, 'cpus': list(cpus) if cpus else None, 'wall': result.wall, 'exit_codes': result.exit_codes,
+                'rate': args.rate, 'cpus': list(cpus) if cpus else None, 'wall': result.wall,
+                'exit_codes': result.exit_codes,
                 'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
     for warning in result.warnings:
         print(f'remus-sim run: warning: {warning}', file=sys.stderr)
