@@ -370,10 +370,11 @@ def main() -> int:
     ap.add_argument('--steps', type=int, default=0,
                     help="bare ring steps (default: as many as the suite's run, 3000 with --only ring)")
     ap.add_argument('--scenario', default='appendix_a')
-    ap.add_argument('--cpu', type=int, action='append', default=None,
-                    help="pin every process (repeatable; default: as remus-sim run in lockstep, the "
-                         'least busy CPU no other run holds)')
-    ap.add_argument('--no-pin', action='store_true', help='pin nothing (remus-sim run --no-pin)')
+    pin = ap.add_mutually_exclusive_group()
+    pin.add_argument('--cpu', type=int, action='append', default=None,
+                     help="pin every process (repeatable; default: as remus-sim run in lockstep, the "
+                          'least busy CPU no other run holds)')
+    pin.add_argument('--no-pin', action='store_true', help='pin nothing (remus-sim run --no-pin)')
     ap.add_argument('--domain-id', type=int, default=90 + os.getpid() % 10)
     ap.add_argument('--record', action='store_true',
                     help='add a recorder stand-in (subscribes to every contract topic, acks each state) '
@@ -397,14 +398,13 @@ def main() -> int:
     a = ap.parse_args()
     if a.role:
         return ring_role(a.role, a.steps, a.out, not a.record, a.clock_interval)
-    from remus_mission.launch.cpu import acquire_cpu
+    from remus_mission.launch.cpu import pin_nodes
     from remus_mission.launch.orchestrate import run_clock_period
     from remus_msgs_py.lockstep import clock_interval
-    cpu_lock = None
-    if a.cpu is None and not a.no_pin:  # what remus-sim run does in lockstep
-        cpu_lock = acquire_cpu()
-        a.cpu = [cpu_lock.cpu] if cpu_lock is not None else None
-    print(f'pinned to CPU {a.cpu}' if a.cpu else 'not pinned', file=sys.stderr)
+    pinning = pin_nodes(a.cpu, pin=not a.no_pin, lockstep=True)  # as remus-sim run; claims held to the end
+    a.cpu = list(pinning.cpus) if pinning.cpus else None
+    print(f'pinned to CPU {a.cpu}' + (' (another run holds it too)' if pinning.shared else '')
+          if a.cpu else 'not pinned', file=sys.stderr)
     clock_period = run_clock_period('lockstep', a.clock_period)
     interval = clock_interval(clock_period, 0.0625)  # the ring steps at the suite's dt
     rings, suites, lookups = [], [], []

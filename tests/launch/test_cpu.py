@@ -1,17 +1,18 @@
-"""The CPU a lockstep run's nodes share: the least busy one no other run holds, none when all are held.
-
-CPU numbers here are far above any real one, so these claims never meet a real run's.
-"""
+"""Where a run's nodes go: the least busy CPU no other run holds, none when all are held, and the
+claims behind it. Every claim here lives in the test's own temporary folder."""
 from __future__ import annotations
 
 import os
 import subprocess
 import sys
+import tempfile
 from pathlib import Path
 
 import pytest
 
-from remus_mission.launch.cpu import acquire_cpu, idle_ticks, least_busy_first
+from remus_mission.launch import locks
+from remus_mission.launch.cpu import acquire_cpu, idle_ticks, least_busy_first, pin_nodes
+from remus_mission.launch.locks import claim
 
 STAT = """cpu  900 0 300 5000 40 0 10 0 0 0
 cpu0 500 0 100 2000 20 0 5 0 0 0
@@ -20,6 +21,15 @@ intr 12345 0 0
 ctxt 6789
 """
 FAKE = [4090, 4091, 4092]
+
+
+@pytest.fixture(autouse=True)
+def own_lock_folder(tmp_path, monkeypatch):
+    """Claims go to a folder of this test's, never meeting a real run's."""
+    folder = tmp_path / 'locks'
+    folder.mkdir()
+    monkeypatch.setattr(tempfile, 'tempdir', str(folder))
+    return folder
 
 
 def stat_file(tmp_path: Path, idle: dict[int, int]) -> Path:
@@ -37,7 +47,8 @@ def test_idle_ticks_are_idle_plus_iowait_of_each_numbered_cpu():
 def test_the_cpu_that_idled_most_comes_first_and_ties_go_to_the_higher_number():
     before = {0: 100, 1: 100, 2: 100}
     assert least_busy_first([0, 1, 2], before, {0: 190, 1: 120, 2: 190}) == [2, 0, 1]
-    assert least_busy_first([0, 1], {}, {}) == [1, 0]
+    # a CPU the samples do not list (a container renumbering them): the samples say nothing
+    assert least_busy_first([0, 5], {0: 0, 1: 0}, {0: 50, 1: 0}) == [5, 0]
 
 
 def test_a_run_takes_the_idlest_free_cpu_and_a_second_run_another(tmp_path):
@@ -45,15 +56,13 @@ def test_a_run_takes_the_idlest_free_cpu_and_a_second_run_another(tmp_path):
     first = acquire_cpu(FAKE[:2], stat, sample=0.0)
     second = acquire_cpu(FAKE[:2], stat, sample=0.0)
     assert first is not None and second is not None
-    try:
-        assert (first.cpu, second.cpu) == (4091, 4090)
-        assert acquire_cpu(FAKE[:2], stat, sample=0.0) is None  # both held: the run goes unpinned
-    finally:
-        first.release()
-        second.release()
-    again = acquire_cpu(FAKE[:2], Path('/nonexistent/stat'), sample=0.0)  # no /proc: by number
-    assert again is not None and again.cpu == 4091
-    again.release()
+    assert (first[0], second[0]) == (4091, 4090)
+    assert acquire_cpu(FAKE[:2], stat, sample=0.0) is None  # both held: the run goes unpinned
+    first[1].release()
+    again = acquire_cpu(FAKE[:2], Path('/nonexistent/stat'), sample=0.0)  # no /proc/stat: by number
+    assert again is not None and again[0] == 4091
+    again[1].release()
+    second[1].release()
 
 
 def test_the_idle_time_gained_while_sampling_decides(tmp_path):
@@ -68,13 +77,56 @@ def test_the_idle_time_gained_while_sampling_decides(tmp_path):
             return text if self.reads == 1 else text.replace('cpu4090 1 0 1 0', 'cpu4090 1 0 1 90')
 
     held = acquire_cpu(FAKE, Growing(), sample=0.0)  # type: ignore[arg-type]
-    assert held is not None and held.cpu == 4090
+    assert held is not None and held[0] == 4090
+    held[1].release()
+
+
+def test_requested_cpus_are_used_as_given_claimed_where_free_and_shared_ones_named():
+    mine = sorted(os.sched_getaffinity(0))
+    other = claim(f'cpu-{mine[0]}')  # another run on our first CPU
+    assert other is not None
+    pinning = pin_nodes([mine[0], mine[0], *mine[1:2]], pin=True, lockstep=True)
+    assert pinning.cpus == tuple(mine[:2]) and pinning.shared == [mine[0]]
+    assert [c.name for c in pinning.claims] == [f'cpu-{n}' for n in mine[1:2]]
+    with pytest.raises(ValueError, match=r'--cpu 100000: this process may only use CPUs'):
+        pin_nodes([100000], pin=True, lockstep=True)
+    for held in [other, *pinning.claims]:
+        held.release()
+
+
+@pytest.mark.parametrize('pin, lockstep', [(False, True), (True, False)])
+def test_no_pin_and_realtime_runs_are_not_pinned(pin, lockstep):
+    assert pin_nodes(None, pin=pin, lockstep=lockstep) == (None, [], [])
+
+
+def test_a_lockstep_run_gets_a_cpu_of_its_own_until_none_is_left():
+    runs = [pin_nodes(None, pin=True, lockstep=True) for _ in sorted(os.sched_getaffinity(0))]
+    assert sorted(r.cpus[0] for r in runs if r.cpus) == sorted(os.sched_getaffinity(0))
+    assert pin_nodes(None, pin=True, lockstep=True).cpus is None
+    for r in runs:
+        for held in r.claims:
+            held.release()
+
+
+def test_a_lock_file_left_read_only_still_works_and_one_that_cannot_be_opened_counts_as_held(
+        own_lock_folder, monkeypatch):
+    path = own_lock_folder / 'remus-sim-cpu-4090.lock'
+    path.write_text('')
+    path.chmod(0o444)  # left behind by another user
+    held = claim('cpu-4090')
+    assert held is not None and claim('cpu-4090') is None
     held.release()
+    assert claim('cpu-4090') is not None  # given back
+
+    def refused(*args):
+        raise PermissionError(13, 'Permission denied')
+    monkeypatch.setattr(locks.os, 'open', refused)
+    assert claim('cpu-4091') is None
 
 
 @pytest.mark.parametrize('args, says', [
     (['--cpu', '0', '--no-pin'], 'not allowed with argument'),
-    (['--cpu', '4090'], '--cpu 4090: this process may only use CPUs'),
+    (['--cpu', '100000'], '--cpu 100000: this process may only use CPUs'),
 ])
 def test_bad_pinning_is_refused_before_anything_runs(tmp_path, args, says):
     bin_dir = Path(sys.executable).parent

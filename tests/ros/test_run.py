@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from remus_mission.launch.locks import claim
 from remus_mission.launch.procs import tail
 from remus_mission.results import read_csv
 from remus_mission.runner import COLUMNS, compile_scenario, run
@@ -40,8 +41,20 @@ def trajectory(run_dir: Path) -> np.ndarray:
     return np.column_stack([cols[c] for c in COLUMNS])
 
 
+def free_cpus() -> int:
+    """How many of our CPUs no other remus-sim run holds right now (each claimed and given back)."""
+    free = 0
+    for n in os.sched_getaffinity(0):
+        held = claim(f'cpu-{n}')
+        if held is not None:
+            free += 1
+            held.release()
+    return free
+
+
 def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path, domain):
     run_dir = tmp_path / 'run'
+    free = free_cpus()
     proc = run_sim(['run', OBSTACLE, '--json', '--run-dir', str(run_dir)], domain)
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout) == local_json(OBSTACLE)
@@ -52,7 +65,8 @@ def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path
     assert summary['completed'] and summary['run']['exit_codes'] == {
         'mission': 0, 'autopilot': 0, 'sonar': 0, 'dynamics': 0, 'recorder': 0}  # run records by default
     assert summary['psi_oa_max_deg'] > 1.0  # the sonar saw the cluster and the avoidance acted
-    assert len(summary['run']['cpus'] or [0]) == 1  # lockstep pins the nodes to one CPU, if one is free
+    if free:  # lockstep pins the nodes to one CPU no other run holds
+        assert summary['run']['cpus'] is not None and len(summary['run']['cpus']) == 1, summary['run']
     assert_no_orphans(run_dir)
 
 
@@ -155,6 +169,7 @@ def test_realtime_mode_completes_paced_by_the_wall_clock(tmp_path, domain):
 
 
 def test_two_runs_on_one_machine_get_different_domains_and_cpus(tmp_path):
+    free = free_cpus()
     procs = [subprocess.Popen(sim_command('run', OBSTACLE, '--run-dir', str(tmp_path / n)),
                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
              for n in ('a', 'b')]
@@ -165,5 +180,4 @@ def test_two_runs_on_one_machine_get_different_domains_and_cpus(tmp_path):
     assert len({r['domain_id'] for r in runs}) == 2
     pinned = [r['cpus'] for r in runs if r['cpus'] is not None]
     assert all(len(c) == 1 for c in pinned) and len({c[0] for c in pinned}) == len(pinned)  # never shared
-    if len(os.sched_getaffinity(0)) >= 2:
-        assert len(pinned) == 2, runs
+    assert len(pinned) == min(2, free), (free, runs)

@@ -11,6 +11,7 @@ Exit codes: 0 mission completed without collision; 1 mission not completed or co
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
 import math
 import os
@@ -18,9 +19,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from ..launch.cpu import CpuLock, acquire_cpu
+from ..launch.cpu import pin_nodes
 from ..launch.domain import acquire_domain
-from ..launch.locks import hold
 from ..launch.node_params import NODE_NAMES
 from ..launch.orchestrate import RunPlan, execute, failure_report, summarize_run
 from ..launch.procs import ProcessSpec
@@ -99,37 +99,34 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
-    cpus, cpu_locks = _pinning(args)  # (a bad --cpu fails before the run folder is made)
-    try:
-        run_dir = make_run_dir(scenario.name, args.run_dir, force=args.force)
-    except FileExistsError as exc:
-        raise UsageError(str(exc)) from None
-    try:
-        lock = acquire_domain(args.domain_id)
-    except RuntimeError as exc:
-        raise UsageError(str(exc)) from None
-    nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
-    node_args = _node_args(args.remap, args.param)
-    extra: list[ProcessSpec] = []
-    for hook in EXTRA_PROCESS_HOOKS:
-        extra.extend(hook(args, run_dir))
-    plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
-                   rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
-                   cpus=cpus, wall_limit=args.wall_limit,
-                   node_args=node_args, clock_period=args.clock_period)
-    tty = sys.stderr.isatty()
-    if not args.json:
-        print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
-              + (f' at {args.rate}x' if args.mode == 'realtime' else '')
-              + (f", nodes on CPU {','.join(map(str, cpus))}" if cpus else '') + ')', file=sys.stderr)
-    if 'mission' not in nodes:
-        print('no mission node: the run ends with Ctrl-C or when a node exits', file=sys.stderr)
-    try:
+    with contextlib.ExitStack() as claims:  # the CPU and domain claims, released however this ends
+        cpus = _pinning(args, claims)  # (a bad --cpu fails before the run folder is made)
+        try:
+            run_dir = make_run_dir(scenario.name, args.run_dir, force=args.force)
+        except FileExistsError as exc:
+            raise UsageError(str(exc)) from None
+        try:
+            lock = acquire_domain(args.domain_id)
+        except RuntimeError as exc:
+            raise UsageError(str(exc)) from None
+        claims.callback(lock.release)
+        nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
+        node_args = _node_args(args.remap, args.param)
+        extra: list[ProcessSpec] = []
+        for hook in EXTRA_PROCESS_HOOKS:
+            extra.extend(hook(args, run_dir))
+        plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
+                       rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
+                       cpus=cpus, wall_limit=args.wall_limit,
+                       node_args=node_args, clock_period=args.clock_period)
+        tty = sys.stderr.isatty()
+        if not args.json:
+            print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
+                  + (f' at {args.rate}x' if args.mode == 'realtime' else '')
+                  + (f", nodes on CPU {','.join(map(str, cpus))}" if cpus else '') + ')', file=sys.stderr)
+        if 'mission' not in nodes:
+            print('no mission node: the run ends with Ctrl-C or when a node exits', file=sys.stderr)
         result = execute(plan, progress=_progress_printer(sys.stderr) if tty else None)
-    finally:
-        lock.release()
-        for held in cpu_locks:
-            held.release()
     if tty:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
@@ -159,25 +156,18 @@ def main(args: argparse.Namespace) -> int:
     return 0 if metrics.completed and not metrics.collision else 1
 
 
-def _pinning(args: argparse.Namespace) -> tuple[tuple[int, ...] | None, list[CpuLock]]:
-    """The nodes' CPUs and the CPU locks held for them (:mod:`..launch.cpu`).
-
-    ``--cpu`` CPUs are used as given and claimed where free, so a run choosing its own CPU
-    avoids them; a lockstep run without ``--cpu`` or ``--no-pin`` takes a free CPU of its own.
-    """
-    if args.cpu:
-        allowed = os.sched_getaffinity(0)
-        bad = sorted(set(args.cpu) - allowed)
-        if bad:
-            raise UsageError(f'--cpu {bad[0]}: this process may only use CPUs {sorted(allowed)}')
-        claims = [(n, hold(f'cpu-{n}')) for n in sorted(set(args.cpu))]
-        return tuple(args.cpu), [CpuLock(n, handle) for n, handle in claims if handle is not None]
-    if args.no_pin or args.mode != 'lockstep':
-        return None, []
-    own = acquire_cpu()
-    if own is None:
-        return None, []
-    return (own.cpu,), [own]
+def _pinning(args: argparse.Namespace, claims: contextlib.ExitStack) -> tuple[int, ...] | None:
+    """The nodes' CPUs (:func:`..launch.cpu.pin_nodes`); their claims go on ``claims``."""
+    try:
+        pinning = pin_nodes(args.cpu, pin=not args.no_pin, lockstep=args.mode == 'lockstep')
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+    for held in pinning.claims:
+        claims.callback(held.release)
+    if pinning.shared:
+        print(f'remus-sim run: CPU {", ".join(map(str, pinning.shared))} is also in use by another '
+              'remus-sim run', file=sys.stderr)
+    return pinning.cpus
 
 
 def _node_args(remaps: list[str], params: list[str]) -> dict[str, tuple[str, ...]]:

@@ -1,38 +1,25 @@
-"""Pick the CPU a lockstep run's nodes share: one no other remus-sim run holds, the least busy.
+"""Where a run's nodes run: in lockstep, on one CPU no other remus-sim run holds, the least busy.
 
 In lockstep only one node of the ring computes at a time, and on the machines measured a
-wake-up across cores costs more than a node's work: the suite ran 1.2-1.6x faster with its nodes
-on one CPU and the recorder on the others (docs/performance.md). Two runs must not share
-that CPU, so each run holds ``<tmp>/remus-sim-cpu-<n>.lock``
-(:func:`remus_mission.launch.locks.hold`) for its lifetime; when every CPU is held the run is
-not pinned at all.
+wake-up across cores costs more than a node's work: ``remus-sim run`` of the Appendix A mission
+ran 1.3-1.6x faster with its nodes on one CPU and the recorder on the others
+(docs/performance.md). Two runs must not share that CPU, so each run claims
+``<tmp>/remus-sim-cpu-<n>.lock`` (:func:`remus_mission.launch.locks.claim`) for its lifetime;
+when every CPU is held the run is not pinned at all.
 """
 from __future__ import annotations
 
 import os
 import time
 from pathlib import Path
-from typing import IO, Mapping, Sequence
+from typing import Mapping, NamedTuple, Sequence
 
-from .locks import hold
+from .locks import Claim, claim
 
-__all__ = ['CpuLock', 'acquire_cpu', 'idle_ticks', 'least_busy_first']
+__all__ = ['SAMPLE', 'Pinning', 'acquire_cpu', 'idle_ticks', 'least_busy_first', 'pin_nodes']
 
 SAMPLE = 0.1
 """Seconds over which the CPUs' idle time is compared."""
-
-
-class CpuLock:
-    """A held CPU; :meth:`release` (or process exit) frees it."""
-
-    def __init__(self, cpu: int, handle: IO[str]) -> None:
-        self.cpu = cpu
-        self._handle: IO[str] | None = handle
-
-    def release(self) -> None:
-        if self._handle is not None:
-            self._handle.close()
-            self._handle = None
 
 
 def idle_ticks(stat: str) -> dict[int, int]:
@@ -47,17 +34,19 @@ def idle_ticks(stat: str) -> dict[int, int]:
 
 def least_busy_first(cpus: Sequence[int], before: Mapping[int, int],
                      after: Mapping[int, int]) -> list[int]:
-    """``cpus`` ordered by idle ticks gained between two samples, most first; ties (and CPUs
-    missing from a sample) put the higher-numbered first, away from CPU 0's housekeeping."""
-    def gained(cpu: int) -> int:
-        return after.get(cpu, 0) - before.get(cpu, 0)
-    return sorted(cpus, key=lambda cpu: (-gained(cpu), -cpu))
+    """``cpus`` ordered by idle ticks gained between two samples, most first, ties to the higher
+    number (away from CPU 0's housekeeping). When a sample lacks one of ``cpus`` (a container
+    whose /proc/stat numbers its CPUs differently), the samples say nothing: by number only."""
+    if any(cpu not in before or cpu not in after for cpu in cpus):
+        return sorted(cpus, reverse=True)
+    return sorted(cpus, key=lambda cpu: (before[cpu] - after[cpu], -cpu))
 
 
 def acquire_cpu(cpus: Sequence[int] | None = None, stat: Path = Path('/proc/stat'),
-                sample: float = SAMPLE) -> CpuLock | None:
-    """Hold the least busy of ``cpus`` (default: the CPUs this process may run on) that no other
-    run holds; None when every one is held. Without ``stat`` (not Linux) the order is by number."""
+                sample: float = SAMPLE) -> tuple[int, Claim] | None:
+    """Claim the least busy of ``cpus`` (default: the CPUs this process may run on) that no
+    other run holds: ``(cpu, claim)``, or None when every one is held. Without a readable
+    ``stat`` the order is by number."""
     allowed = sorted(os.sched_getaffinity(0) if cpus is None else cpus)
     try:
         before = idle_ticks(stat.read_text(encoding='ascii'))
@@ -66,7 +55,34 @@ def acquire_cpu(cpus: Sequence[int] | None = None, stat: Path = Path('/proc/stat
     except OSError:
         before = after = {}
     for cpu in least_busy_first(allowed, before, after):
-        handle = hold(f'cpu-{cpu}')
-        if handle is not None:
-            return CpuLock(cpu, handle)
+        held = claim(f'cpu-{cpu}')
+        if held is not None:
+            return cpu, held
     return None
+
+
+class Pinning(NamedTuple):
+    """The CPUs a run's nodes get (None: not pinned), the claims held for them (release them
+    when the run ends) and those of the CPUs another run holds too (``--cpu`` only)."""
+
+    cpus: tuple[int, ...] | None
+    claims: list[Claim]
+    shared: list[int]
+
+
+def pin_nodes(requested: Sequence[int] | None, *, pin: bool, lockstep: bool) -> Pinning:
+    """Where a run's nodes go: ``requested`` CPUs (``--cpu``) as given, claimed where free so a
+    run choosing its own avoids them; else, for a lockstep run with ``pin``, a CPU of its own;
+    else nowhere in particular. Raises ValueError naming a requested CPU this process may not use.
+    """
+    if requested:
+        allowed = os.sched_getaffinity(0)
+        wanted = tuple(dict.fromkeys(requested))
+        bad = [n for n in wanted if n not in allowed]
+        if bad:
+            raise ValueError(f'--cpu {bad[0]}: this process may only use CPUs {sorted(allowed)}')
+        claims = {n: claim(f'cpu-{n}') for n in wanted}
+        return Pinning(wanted, [held for held in claims.values() if held is not None],
+                       [n for n, held in claims.items() if held is None])
+    own = acquire_cpu() if pin and lockstep else None
+    return Pinning((own[0],), [own[1]], []) if own is not None else Pinning(None, [], [])
