@@ -17,16 +17,19 @@ and switching rule the mission tracks progress with (remus-mission).
 from __future__ import annotations
 
 import argparse
+import sys
 import time
+from pathlib import Path
 from typing import Callable
 
 import numpy as np
 
-from remus_autopilot.autopilot import initial_state, step
+from remus_autopilot.autopilot import step
 from remus_autopilot.guidance import line_of_sight, waypoint_reached
-from remus_mission.runner import compile_scenario, initial_vehicle_state
-from remus_mission.scenario import find_scenario, load_scenario
-from remus_sonar.sonar import Sonar, ping
+from remus_sonar.sonar import ping
+
+sys.path.insert(0, str(Path(__file__).parent / 'lookup'))
+from node_steps import node_steps  # noqa: E402  (bench/lookup/node_steps.py)
 
 
 def per_call_us(calls: list[Callable[[], object]], evict: Callable[[], None] | None) -> float:
@@ -48,21 +51,10 @@ def main() -> None:
                         help='size of the buffer touched before each cold call [MiB] (default 4)')
     parser.add_argument('--every', type=int, default=3, help='take every k-th state (default 3)')
     a = parser.parse_args()
-    s = load_scenario(find_scenario('appendix_a'))
-    sim = compile_scenario(s)
-    sonar = Sonar.from_params(s.sonar, s.points)  # as remus-sonar builds it: full range
+    steps = list(node_steps('appendix_a'))
+    sim, sonar = steps[0].sim, steps[0].sonar
     ap, track, guidance = sim.autopilot, sim.autopilot.track, sim.autopilot.guidance
-    # the mission's states and what each node holds at them, from the in-process loop
-    rows = []
-    x, memory, state = initial_vehicle_state(s), None, initial_state()
-    for _ in range(sim.steps + 1):
-        contacts = ping(sonar, x.north, x.east, x.psi)
-        cmd, next_state = step(ap, x, state, contacts.range, contacts.bearing)
-        rows.append((x, memory, state, contacts, cmd))
-        if next_state.complete:
-            break
-        x, memory = sim.step_dynamics(x, memory, cmd.rudder)
-        state = next_state
+    rows = [(st.x, st.memory, st.state, st.contacts, st.cmd) for st in steps]
     rows = rows[::a.every]
     buffer = np.zeros(int(a.evict_mb * 2**20) // 8)
 

@@ -28,31 +28,19 @@ from pathlib import Path
 
 def _tables(scenario_name: str) -> dict[str, dict]:
     """Every per-step result of the scenario's in-process run, keyed as the nodes will ask."""
-    from remus_autopilot.autopilot import initial_state, step
     from remus_autopilot.guidance import line_of_sight
-    from remus_mission.runner import compile_scenario, initial_vehicle_state
-    from remus_mission.scenario import find_scenario, load_scenario
-    from remus_sonar.sonar import Sonar, ping
+    from node_steps import node_steps  # beside this file, on the same PYTHONPATH
 
-    s = load_scenario(find_scenario(scenario_name))
-    sim = compile_scenario(s)
-    sonar = Sonar.from_params(s.sonar, s.points)  # the node's: full range, default cell
-    ap = sim.autopilot
     tables: dict[str, dict] = {'ping': {}, 'step': {}, 'dynamics': {}, 'los': {}}
-    x, memory, state = initial_vehicle_state(s), None, initial_state()
-    for i in range(sim.steps + 1):
-        key = (x.north, x.east)
-        contacts = ping(sonar, x.north, x.east, x.psi)
-        cmd, next_state = step(ap, x, state, contacts.range, contacts.bearing)
-        tables['ping'][key] = contacts
-        tables['step'][key] = (cmd, next_state)
+    for st in node_steps(scenario_name):
+        key = (st.x.north, st.x.east)
+        ap = st.sim.autopilot
+        tables['ping'][key] = st.contacts
+        tables['step'][key] = (st.cmd, st.next_state)
         for j in range(len(ap.track)):
-            tables['los'][(j, *key)] = line_of_sight(ap.track, j, x.north, x.east, ap.guidance)
-        if next_state.complete or i == sim.steps:
-            break
-        x_next, memory = sim.step_dynamics(x, memory, cmd.rudder)
-        tables['dynamics'][key] = (x_next, memory)
-        x, state = x_next, next_state
+            tables['los'][(j, *key)] = line_of_sight(ap.track, j, st.x.north, st.x.east, ap.guidance)
+        if st.x_next is not None:
+            tables['dynamics'][key] = (st.x_next, st.memory_next)
     return tables
 
 
