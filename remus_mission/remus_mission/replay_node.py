@@ -9,7 +9,12 @@ running ``use_sim_time`` see the recorded time.
 ``wait_for`` turns the replay into a lockstep driver for a node under test: after each step
 that holds a message on ``answer_to`` (default the lossless state), the player waits until a
 message stamped like it arrives on ``wait_for`` (e.g. a fresh remus-autopilot's rudder) before
-the next step, so the node never falls behind and the replay is deterministic at any rate.
+the next step, so the node never falls behind and the replay is deterministic at any rate. While
+it waits it re-publishes the step's messages every ``resend_period``, as the dynamics does in a
+lockstep run (docs/contract.md): a message sent before the node's subscription matched is
+silently dropped, and the node answers a repeated stamp with its cached answer. Transient-local
+topics are not re-sent (a late subscriber gets them from the publisher's history, and a
+repeated mission would restart it).
 """
 from __future__ import annotations
 
@@ -32,21 +37,27 @@ from .recorder import read_stamp, stamp_rule
 from .recorder_node import message_class
 from .replay import ReplayOptions, Step, is_latched, plan_steps, select_topics
 
-__all__ = ['Player', 'ReplayReport', 'playable_types', 'replay']
+__all__ = ['NodeUnderTestGone', 'Player', 'ReplayReport', 'playable_types', 'replay']
 
 _RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
 _DURABILITY = {'transient_local': DurabilityPolicy.TRANSIENT_LOCAL,
                'volatile': DurabilityPolicy.VOLATILE}
 
 
+class NodeUnderTestGone(RuntimeError):
+    """With ``wait_for``: a state went unanswered and nothing publishes the answer topic."""
+
+
 @dataclass
 class ReplayReport:
     """What a replay did: messages published per (published) topic, topics skipped and why,
-    steps whose answer never came (with ``wait_for``), passes played, interrupted or not."""
+    steps whose answer never came (with ``wait_for``), steps re-sent while waiting for their
+    answer, passes played, interrupted or not."""
 
     published: dict[str, int] = field(default_factory=dict)
     skipped: tuple[tuple[str, str], ...] = ()
     unanswered: list[float] = field(default_factory=list)
+    resent: int = 0
     passes: int = 0
     interrupted: bool = False
 
@@ -73,7 +84,8 @@ class Player(Node):
     """Publishes one bag; :meth:`play` runs the replay in the caller's thread."""
 
     def __init__(self, bag: Path, options: ReplayOptions, *, wait_for: str = '',
-                 answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0) -> None:
+                 answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0,
+                 resend_period: float = 0.5) -> None:
         super().__init__('remus_replay')
         self.bag = bag
         self.options = options
@@ -105,6 +117,7 @@ class Player(Node):
         self.wait_for = wait_for
         self.answer_to = answer_to
         self.wait_timeout = wait_timeout
+        self.resend_period = resend_period
         self._answers: set[int] = set()
         if wait_for:
             if answer_to not in self.pubs:
@@ -206,20 +219,44 @@ class Player(Node):
                     awaited = read_stamp(self._state_rule, data)
             if awaited is not None:
                 began = time.monotonic()
-                ok = self._spin_until(executor, began + self.wait_timeout,
-                                      lambda: awaited in self._answers or stop())
+                ok = self._await_answer(executor, step, awaited, stop)
                 if not ok:
                     self.report.unanswered.append(awaited / 1e9)
                     self.get_logger().warning(
                         f'no answer on {self.wait_for} to the state at t={awaited / 1e9} s '
                         f'within {self.wait_timeout} s')
+                    if self.count_publishers(self.wait_for) < 1:
+                        raise NodeUnderTestGone(
+                            f'{self.wait_for} has no publisher any more (did the node under '
+                            f'test exit?); stopped at the state at t={awaited / 1e9} s')
                 shift += time.monotonic() - began
         executor.spin_once(timeout_sec=0.0)
         return True
 
+    def _await_answer(self, executor: Any, step: Step, awaited: int,
+                      stop: Callable[[], bool]) -> bool:
+        """Spin until the answer stamped ``awaited`` is in (True) or ``wait_timeout`` passes,
+        re-publishing the step's volatile messages every ``resend_period``."""
+        deadline = time.monotonic() + self.wait_timeout
+
+        def answered() -> bool:
+            return awaited in self._answers or stop()
+
+        while True:
+            resend_at = min(deadline, time.monotonic() + self.resend_period)
+            if self._spin_until(executor, resend_at, answered):
+                return True
+            if time.monotonic() >= deadline:
+                return False
+            for topic, data, _ in step.messages:
+                if topic not in self.latched:
+                    self.pubs[topic].publish(data)
+            self.report.resent += 1
+
 
 def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
-           answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0, delay: float = 0.0,
+           answer_to: str = c.STATE_NED.name, wait_timeout: float = 5.0,
+           resend_period: float = 0.5, delay: float = 0.0,
            peer_timeout: float = 30.0, wait_subscribers: bool = False,
            log: Callable[[str], None] = print, args: list[str] | None = None) -> ReplayReport:
     """Initialise rclpy, play ``bag`` once (or in a loop), shut down; the report.
@@ -239,7 +276,7 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
     node = None
     try:
         node = Player(bag, options, wait_for=wait_for, answer_to=answer_to,
-                      wait_timeout=wait_timeout)
+                      wait_timeout=wait_timeout, resend_period=resend_period)
         unselected = [name for name, reason in node.report.skipped if reason == 'not selected']
         for name, reason in node.report.skipped:
             if reason != 'not selected':

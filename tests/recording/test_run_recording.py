@@ -8,6 +8,7 @@ from __future__ import annotations
 import json
 import signal
 import subprocess
+import sys
 import time
 from collections import Counter, defaultdict
 from pathlib import Path
@@ -19,12 +20,13 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 import remus_msgs_py.contract as c
+from remus_msgs_py.convert import state_from_ned_cdr
 from remus_mission.bag import BagWriter, bag_info, iter_raw
 from remus_mission.bag.metadata import remus_version
 from remus_mission.results import read_csv
 
 from .checks import decode_with_mcap_ros2, decode_with_rosbags, ledger, stamp_ns
-from .conftest import BIN, DATA, recorder, sim, start, stop
+from .conftest import BIN, DATA, HERE, recorder, sim, start, stop
 
 SCENARIO = DATA / 'short_avoid.yaml'
 DT = 0.0625
@@ -183,6 +185,51 @@ def test_replaying_state_and_sonar_into_a_fresh_autopilot_reproduces_the_rudder_
     assert changed.keys() == recorded.keys() and changed != recorded  # a regression shows
 
 
+@pytest.mark.parametrize('resend_period, answered', [(0.05, True), (2.0, False)])
+def test_waiting_for_an_answer_re_sends_the_step_to_a_node_that_missed_it(
+        tmp_path, lockstep_run, domain, resend_period, answered):
+    """A node that only answers the second copy of each state (its first was lost) is driven
+    through the bag by the re-sends; without a re-send within the wait every state fails."""
+    bag = lockstep_run / 'run.mcap'
+    offset = bag_info(bag).duration_ns / 1e9 - 0.5
+    states = [c.stamp_ns(state_from_ned_cdr(m.data)[0])
+              for m in iter_raw(bag, [c.STATE_NED.name]) if m.log_time_ns >= offset * 1e9]
+    deaf = start([sys.executable, str(HERE / 'deaf_answerer.py'), '2'], domain)
+    try:
+        proc = sim('replay', str(bag), '--topics', c.STATE_NED.name, '--start-offset', str(offset),
+                   '--wait-for', c.RUDDER.name, '--rate', '0', '--wait-timeout', '0.5',
+                   '--resend-period', str(resend_period), domain=domain)
+    finally:
+        rc, out, err = stop(deaf)
+    assert rc == 0, err
+    seen = {int(k): v for k, v in json.loads(out.strip().splitlines()[-1]).items()}
+    assert 5 <= len(states) == len(seen)
+    if answered:
+        assert proc.returncode == 0, proc.stderr
+        assert f'({len(states)} steps re-sent while waiting' in proc.stderr
+        assert seen == {ns: 2 for ns in states}  # one re-send each, then the next step
+    else:
+        assert proc.returncode == 1
+        assert f'error: {len(states)} states got no answer on {c.RUDDER.name}' in proc.stderr
+        assert set(seen.values()) == {1}
+
+
+def test_a_node_under_test_that_exits_stops_the_replay_at_once(tmp_path, lockstep_run, domain):
+    bag = lockstep_run / 'run.mcap'
+    deaf = start([sys.executable, str(HERE / 'deaf_answerer.py'), '1', '3'], domain)
+    try:
+        proc = sim('replay', str(bag), '--topics', c.STATE_NED.name, '--wait-for', c.RUDDER.name,
+                   '--rate', '0', '--wait-timeout', '1', domain=domain)
+    finally:
+        rc, out, err = stop(deaf)
+    assert rc == 0, err
+    assert len(json.loads(out.strip().splitlines()[-1])) >= 3
+    assert proc.returncode == 1
+    assert f'error: {c.RUDDER.name} has no publisher any more (did the node under test exit?)' \
+        in proc.stderr
+    assert proc.stderr.count('no answer on') <= 3  # not one per remaining state of the bag
+
+
 def test_replay_paces_by_rate_skips_the_offset_remaps_drives_clock_and_loops(tmp_path,
                                                                              lockstep_run, domain):
     bag = lockstep_run / 'run.mcap'
@@ -286,3 +333,14 @@ def test_record_options_that_need_the_lockstep_or_a_sign_are_refused_before_reco
     proc = sim('record', str(bag), *args)
     assert proc.returncode == 2 and says in proc.stderr, proc.stderr
     assert not bag.exists()
+
+
+@pytest.mark.parametrize('args, says', [
+    (['--resend-period', '0'], '--resend-period must be > 0 s'),
+    (['--wait-timeout', '-1'], '--wait-timeout must be > 0 s'),
+    (['--delay', '-0.5'], '--delay must be >= 0 s'),
+])
+def test_replay_timing_options_out_of_range_are_refused_before_playing(lockstep_run, args, says):
+    proc = sim('replay', str(lockstep_run / 'run.mcap'), *args)
+    assert proc.returncode == 2 and says in proc.stderr, proc.stderr
+    assert 'published' not in proc.stderr

@@ -53,6 +53,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='the topic whose messages --wait-for answers (default /remus/state/ned)')
     parser.add_argument('--wait-timeout', type=float, default=5.0, metavar='S',
                         help='how long to wait for one answer (default 5 s)')
+    parser.add_argument('--resend-period', type=float, default=0.5, metavar='S',
+                        help="while waiting, re-publish the step's messages every S s "
+                             '(default 0.5 s, as the dynamics does)')
     parser.add_argument('--peer-timeout', type=float, default=30.0, metavar='S',
                         help='how long --wait-for / --wait-subscribers wait for peers (default 30 s)')
     parser.add_argument('--wait-subscribers', action='store_true',
@@ -70,7 +73,7 @@ def main(args: argparse.Namespace) -> int:
                                 remap=parse_remaps(args.remap), loop=args.loop, clock=args.clock)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
-    for name in ('wait_timeout', 'peer_timeout'):
+    for name in ('wait_timeout', 'resend_period', 'peer_timeout'):
         if getattr(args, name) <= 0.0:
             raise UsageError(f'--{name.replace("_", "-")} must be > 0 s')
     if args.delay < 0.0:
@@ -87,7 +90,8 @@ def main(args: argparse.Namespace) -> int:
 
     try:
         report = replay(args.bag, options, wait_for=args.wait_for, answer_to=args.answer_to,
-                        wait_timeout=args.wait_timeout, delay=args.delay,
+                        wait_timeout=args.wait_timeout, resend_period=args.resend_period,
+                        delay=args.delay,
                         peer_timeout=args.peer_timeout, wait_subscribers=args.wait_subscribers,
                         log=log, args=['remus-sim-replay'])
     except BagError as exc:
@@ -100,7 +104,8 @@ def main(args: argparse.Namespace) -> int:
     total = sum(report.published.values())
     played = {k: v for k, v in report.published.items() if v}
     log(f'published {total} messages on {len(played)} topics'
-        + (f' in {report.passes} passes' if report.passes > 1 else ''))
+        + (f' in {report.passes} passes' if report.passes > 1 else '')
+        + (f' ({report.resent} steps re-sent while waiting for an answer)' if report.resent else ''))
     if report.interrupted:
         log('interrupted')
         return 130
