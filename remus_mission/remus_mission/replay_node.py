@@ -264,8 +264,9 @@ def replay(bag: Path, options: ReplayOptions, *, wait_for: str = '',
     Skipped topics are reported through ``log`` before playing. Raises BagError for a bag
     that cannot be read (missing, truncated, corrupt), ValueError for bad options, and
     RuntimeError when ``wait_for`` peers (or with ``wait_subscribers`` a subscriber on every
-    played topic) do not appear within ``peer_timeout`` s. Ctrl-C ends
-    the replay early (``report.interrupted``).
+    played topic) do not appear within ``peer_timeout`` s, and :class:`NodeUnderTestGone` (a
+    RuntimeError) when a state goes unanswered and the ``wait_for`` topic has lost its
+    publisher. Ctrl-C ends the replay early (``report.interrupted``).
     """
     import rclpy
     from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
