@@ -47,6 +47,11 @@ def make_track(start: tuple[float, float], waypoints: Sequence[tuple[float, floa
     origins = [tuple(start)] + [tuple(w) for w in waypoints[:-1]]
     d_north = [w[0] - o[0] for w, o in zip(waypoints, origins)]
     d_east = [w[1] - o[1] for w, o in zip(waypoints, origins)]
+    for k, (dn, de) in enumerate(zip(d_north, d_east)):
+        if not (math.isfinite(dn) and math.isfinite(de)) or dn == de == 0.0:
+            raise ValueError(f'leg {k + 1} from {origins[k]} to {tuple(waypoints[k])} has no '
+                             f'finite, non-zero length (waypoints must be finite and differ '
+                             f'from the point before them)')
     return Track(
         origin_north=tuple(float(o[0]) for o in origins),
         origin_east=tuple(float(o[1]) for o in origins),

@@ -111,7 +111,11 @@ class AutopilotNode(Node):
         if self.watch_radius and radii is None:
             self.get_logger().warning(f'watch_radius has {len(self.watch_radius)} entries for '
                                       f'{len(waypoints)} waypoints; using the default W_R')
-        self.ap = build_autopilot(self.params, self.vehicle, start, waypoints, radii)
+        try:
+            self.ap = build_autopilot(self.params, self.vehicle, start, waypoints, radii)
+        except ValueError as exc:  # a mission the guidance cannot follow: keep the last one
+            self.bad.drop(ConvertError(f'{self.path_sub.topic_name}: {exc}'))
+            return
         self.state = initial_state()
         self.get_logger().info(f'mission: {len(waypoints)} waypoints from {self.path_sub.topic_name}')
         self.try_answer()
@@ -125,7 +129,11 @@ class AutopilotNode(Node):
         self.on_state(t, c.stamp_ns(t), VehicleState(*x))
 
     def on_odometry(self, msg: Odometry) -> None:
-        ns, x = state_from_odometry(msg, self.psi_prev)
+        try:
+            ns, x = state_from_odometry(msg, self.psi_prev)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
         self.psi_prev = x[2]
         self.on_state(ns * 1e-9, ns, VehicleState(*x))
 
@@ -147,7 +155,12 @@ class AutopilotNode(Node):
             self.bad.drop(exc)
 
     def on_scan(self, msg: LaserScan) -> None:
-        self.on_contacts(ns_of(msg.header.stamp), *contacts_from_laserscan(msg))
+        try:
+            contacts = contacts_from_laserscan(msg)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
+        self.on_contacts(ns_of(msg.header.stamp), *contacts)
 
     def on_contacts(self, ns: int, rng: np.ndarray, brg: np.ndarray) -> None:
         self.latest = (rng, brg)

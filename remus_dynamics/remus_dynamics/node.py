@@ -216,6 +216,11 @@ class DynamicsNode(Node):
             self.bad.drop(exc)
             return
         if self.p.mode == 'realtime':
+            newest = c.stamp_ns(self.t())
+            if ns > newest:  # answers a state not published yet: would hide every later rudder
+                self.bad.drop(ConvertError(f'{c.RUDDER.name}: stamped t={ns / 1e9} s, after the '
+                                           f'newest state (t={newest / 1e9} s)'))
+                return
             if ns >= self.delta_ns:
                 self.delta, self.delta_ns = delta, ns
             self.last_rudder_at = time.monotonic()

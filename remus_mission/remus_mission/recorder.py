@@ -166,19 +166,25 @@ def _endian(data: bytes) -> str | None:
     return _ENDIAN.get(data[1]) if len(data) >= 4 and data[0] == 0 else None
 
 
+_LATEST_T = 9.2e9
+"""[s] below 2**63 ns: the latest stamp an MCAP log time (uint64 ns) and a message's time share."""
+
+
 def read_stamp(rule: StampRule, data: bytes) -> int | None:
-    """The sender's stamp [ns] of the CDR message ``data``; None without one or if ``data`` is
-    too short. A zero stamp is a stamp (the first state is stamped 0)."""
+    """The sender's stamp [ns] of the CDR message ``data``; None without one, if ``data`` is
+    too short, or if the stamp is no time a bag can hold (negative, NaN, infinite): such a
+    message is still recorded, at the time it arrived. A zero stamp is a stamp (the first state
+    is stamped 0)."""
     if rule == 'none':
         return None
     if rule == 'array_t':
         t = read_array_t(data)
-        return None if t is None else c.stamp_ns(t)
+        return c.stamp_ns(t) if t is not None and 0.0 <= t < _LATEST_T else None
     end = _endian(data)
     if end is None or len(data) < 12:
         return None
     sec, nanosec = struct.unpack_from(end + 'iI', data, 4)
-    return int(sec * 1_000_000_000 + nanosec)
+    return int(sec * 1_000_000_000 + nanosec) if sec >= 0 else None
 
 
 def read_array_t(data: bytes) -> float | None:

@@ -299,10 +299,9 @@ class Recorder(Node):
                 key = ack_key(participant)
             else:
                 key = feed.topic
-            t = read_array_t(data) if key == self._plan.trigger and feed.rule == 'array_t' \
-                else None
-            if key == self._plan.trigger and t is None and stamp is not None:
-                t = stamp / 1e9
+            t = None
+            if key == self._plan.trigger and stamp is not None:
+                t = read_array_t(data) if feed.rule == 'array_t' else stamp / 1e9
             self._gate, acks = gate_receive(self._plan, self._gate, key, stamp, t)
             self._acknowledge(acks)
 

@@ -100,7 +100,8 @@ def select_topics(recorded: Sequence[tuple[str, str, str]], options: ReplayOptio
 
     A topic is skipped when not selected, excluded, not CDR, or of a type not in ``playable``
     (the types this machine can publish; empty: no check). Named ``topics`` that the bag does
-    not hold are reported as skipped too, so a typo is visible.
+    not hold are reported as skipped too, so a typo is visible; a ``remap`` of a topic not
+    played raises ValueError.
     """
     known = frozenset(playable)
     pick = options.topic_filter()
@@ -122,6 +123,10 @@ def select_topics(recorded: Sequence[tuple[str, str, str]], options: ReplayOptio
     for name in options.topics:
         if name not in names:
             skipped.append((name, 'not in the bag'))
+    played = {name for name, _ in play}
+    if stray := sorted(src for src, _ in options.remap if src not in played):
+        raise ValueError(f'--remap of {", ".join(stray)}: not among the topics played '
+                         f'({", ".join(sorted(played)) or "none"})')
     return Selection(tuple(play), tuple(skipped))
 
 

@@ -136,7 +136,13 @@ class Player(Node):
         try:
             return self.info.topic(topic).type_name
         except BagError:  # not recorded: the contract says what it carries
+            pass
+        try:
             return c.topic_by_name(topic).type
+        except KeyError:
+            raise ValueError(f'--wait-for {topic}: neither recorded in {self.bag} nor a contract '
+                             f'topic, so its type (and where its stamp is) is unknown; answer on '
+                             f'a contract topic such as {c.RUDDER.name}') from None
 
     def _on_answer(self, data: bytes) -> None:
         ns = read_stamp(self._answer_rule, data)
@@ -163,9 +169,9 @@ class Player(Node):
         def missing() -> list[str]:
             out = []
             if self.count_publishers(self.wait_for) < 1:
-                out.append(f'a publisher on {self.wait_for}')
+                out.append(f'publisher on {self.wait_for}')
             if answer_pub is not None and answer_pub.get_subscription_count() < 1:
-                out.append(f'a subscriber on {self.remap.get(self.answer_to, self.answer_to)}')
+                out.append(f'subscriber on {self.remap.get(self.answer_to, self.answer_to)}')
             return out
 
         self._spin_until(executor, time.monotonic() + timeout, lambda: not missing())

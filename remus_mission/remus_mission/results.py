@@ -77,6 +77,7 @@ def format_summary(s: Scenario, m: RunMetrics) -> str:
     """A short human-readable summary of :class:`RunMetrics`."""
     lines = [f'scenario {s.name} ({s.mode} mode)',
              f"outcome: {'completed' if m.completed else 'NOT completed'}"
+             + (' with a COLLISION' if m.collision else '')
              + (f' in {m.mission_time:.4f} s' if m.mission_time is not None else
                 f' after {m.duration:.4f} s'),
              f'waypoints reached: {len(m.waypoints)} of {m.waypoint_count}']

@@ -13,6 +13,8 @@ Positions are NED metres (``north`` is the thesis's X); headings in the file are
 """
 from __future__ import annotations
 
+import dataclasses
+
 import math
 from dataclasses import dataclass, field
 from importlib import resources
@@ -136,13 +138,16 @@ def _modes() -> dict[str, Any]:
         return load_yaml(path)
 
 
-def _normalise(data: Mapping[str, Any]) -> dict[str, Any]:
-    """Accept the short forms ``[north, east]`` for waypoints and obstacle points."""
+def _normalise(data: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """Accept the short form ``[north, east]`` for waypoints (any other list is an error)."""
     out = dict(data)
     wps = out.get('waypoints')
     if isinstance(wps, list):
-        out['waypoints'] = [{'north': w[0], 'east': w[1]} if isinstance(w, list) and len(w) == 2
-                            else w for w in wps]
+        for i, w in enumerate(wps):
+            if isinstance(w, list) and len(w) != 2:
+                raise ConfigError(source, f'waypoints[{i}]', f'expected [north, east] or '
+                                  f'{{north: .., east: ..}}, got a list of {len(w)}: {w}')
+        out['waypoints'] = [{'north': w[0], 'east': w[1]} if isinstance(w, list) else w for w in wps]
     return out
 
 
@@ -157,7 +162,11 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     for key, block in blocks.items():
         if not isinstance(block, Mapping):
             raise ConfigError(source, key, f'expected a mapping of overrides, got {type(block).__name__}')
-    top = {k: v for k, v in _normalise(data).items() if k not in OVERRIDE_BLOCKS}
+    top = {k: v for k, v in _normalise(data, source).items() if k not in OVERRIDE_BLOCKS}
+    known = sorted({f.name for f in dataclasses.fields(ScenarioFile)} | set(OVERRIDE_BLOCKS))
+    for key in top:
+        if key not in known:
+            raise ConfigError(source, str(key), f'unknown key (expected one of: {", ".join(known)})')
     mode = top.get('mode', 'corrected')
     presets = _modes()
     if mode not in presets:
@@ -194,7 +203,10 @@ def _vehicle(spec: ScenarioFile, block: Mapping[str, Any], preset: Mapping[str, 
         path = Path(spec.vehicle_file)
         if not path.is_absolute() and base_dir is not None:
             path = base_dir / path
-        base = load_yaml(path)
+        try:
+            base = load_yaml(path)
+        except ConfigError as exc:
+            raise ConfigError(source, 'vehicle_file', str(exc)) from None
         source = f'{source} (vehicle_file {path})'
     return build(VehicleParams, merge(merge(base, preset), block), source, 'vehicle')
 

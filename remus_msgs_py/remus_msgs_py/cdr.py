@@ -231,7 +231,11 @@ class _Reader:
         if n == 0 or len(raw) != n or raw[-1] != 0:
             raise CdrError(f'{self.what}: bad string of length {n} at byte {self.pos}')
         self.pos += n
-        return raw[:-1].decode('utf-8')
+        try:
+            return raw[:-1].decode('utf-8')
+        except UnicodeDecodeError as exc:
+            raise CdrError(f'{self.what}: string at byte {self.pos - n} is not UTF-8 ({exc.reason} '
+                           f'at {exc.start})') from None
 
     def stamp(self) -> int:
         sec, nanosec = self.take('iI', 8, 4)

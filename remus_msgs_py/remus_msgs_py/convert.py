@@ -64,6 +64,30 @@ class ConvertError(ValueError):
     """A message does not follow the contract; the text names the field and what was expected."""
 
 
+_MAX_T = float(2 ** 31 - 1)
+"""[s] the latest time a ``builtin_interfaces/Time`` (int32 seconds) can carry."""
+
+
+def _check_time(t: float, where: str) -> None:
+    """Raise unless ``t`` [s] is a time a stamp can carry: finite, in [0, 2**31 - 1)."""
+    if not 0.0 <= t < _MAX_T:  # False for NaN too
+        raise ConvertError(f'{where}: expected a time in [0, {_MAX_T:.0f}) s, got {t!r}')
+
+
+def _check_stamp(ns: int, where: str) -> int:
+    """``ns`` when it is a stamp of simulation time (not negative), else raise."""
+    if ns < 0:
+        raise ConvertError(f'{where}: expected a stamp >= 0, got {ns / 1e9!r} s')
+    return ns
+
+
+def _check_finite(values: Sequence[float], names: Sequence[str], where: str) -> None:
+    """Raise naming the first of ``values`` that is NaN or infinite."""
+    for name, v in zip(names, values):
+        if not math.isfinite(v):
+            raise ConvertError(f'{where}: expected a finite {name}, got {v!r}')
+
+
 # -- time ------------------------------------------------------------------------------------
 
 def time_msg(ns: int) -> Time:
@@ -116,6 +140,8 @@ def _state_from_values(d: Sequence[float]) -> tuple[float, NedState]:
     if len(d) != len(c.STATE_NED_FIELDS):
         raise ConvertError(f'{c.STATE_NED.name}: expected {len(c.STATE_NED_FIELDS)} values '
                            f'{c.STATE_NED_FIELDS}, got {len(d)}')
+    _check_finite(d, c.STATE_NED_FIELDS, c.STATE_NED.name)
+    _check_time(d[0], f'{c.STATE_NED.name} {c.STATE_NED_FIELDS[0]}')
     return d[0], (d[1], d[2], d[3], d[4], d[5])
 
 
@@ -168,14 +194,22 @@ def state_from_odometry(msg: Odometry, psi_near: float | None = None) -> tuple[i
 
     psi comes from the quaternion, so it is exact only to round-off; ``psi_near`` (the previous
     heading) unwraps it to the nearest turn. ``v`` is the over-ground sway (no current known).
+    Raises :class:`ConvertError` for a negative stamp, a non-finite value or a zero quaternion.
     """
     p = msg.pose.pose.position
     o = msg.pose.pose.orientation
+    tw = msg.twist.twist
+    where = c.STATE.name
+    ns = _check_stamp(ns_of(msg.header.stamp), where)
+    _check_finite((p.x, p.y, o.x, o.y, o.z, o.w, tw.linear.y, tw.angular.z),
+                  ('position.x', 'position.y', 'orientation.x', 'orientation.y', 'orientation.z',
+                   'orientation.w', 'twist.linear.y', 'twist.angular.z'), where)
+    if o.x * o.x + o.y * o.y + o.z * o.z + o.w * o.w < 1e-12:
+        raise ConvertError(f'{where}: expected a unit orientation quaternion, got all zeros')
     psi = enu_yaw_to_psi(enu_yaw_from_quaternion(o.x, o.y, o.z, o.w))
     if psi_near is not None:
         psi += 2.0 * math.pi * round((psi_near - psi) / (2.0 * math.pi))
-    tw = msg.twist.twist
-    return ns_of(msg.header.stamp), (p.y, p.x, psi, -tw.linear.y, -tw.angular.z)
+    return ns, (p.y, p.x, psi, -tw.linear.y, -tw.angular.z)
 
 
 def _pose_values(x: Sequence[float]) -> tuple[float, ...]:
@@ -240,37 +274,48 @@ def contacts_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray]:
     :func:`contacts_from_pointcloud`."""
     std = _CLOUD.read(data)
     if std is not None:  # remus-sonar's layout: no field walk
-        return std[0], std[1]['range'].astype(np.float64), -std[1]['bearing']
+        return (_check_stamp(std[0], c.POINTS.name), std[1]['range'].astype(np.float64),
+                -std[1]['bearing'])
     try:
         view = cdr.read_point_cloud(data)
     except cdr.CdrError as exc:
         raise ConvertError(f'{c.POINTS.name}: {exc}') from None
-    return (view.ns, *contacts_from_pointcloud(view))  # type: ignore[arg-type]
+    return (_check_stamp(view.ns, c.POINTS.name),
+            *contacts_from_pointcloud(view))  # type: ignore[arg-type]
 
 
 def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
     """``(range, bearing)`` (thesis sign) of a PointCloud2, from a remus-sonar or any driver.
 
     Uses the ``range`` and ``bearing`` fields when present (exact); otherwise computes them from
-    ``x`` and ``y`` in the sonar frame. Raises :class:`ConvertError` naming what is missing.
+    ``x`` and ``y`` in the sonar frame. Raises :class:`ConvertError` naming what is missing or
+    inconsistent (a field past the point, data shorter than the points).
     """
+    where = c.POINTS.name
     if msg.is_bigendian:
-        raise ConvertError('PointCloud2: big-endian clouds are not supported')
+        raise ConvertError(f'{where}: big-endian clouds are not supported')
     fields = {f.name: f for f in msg.fields}
     n = msg.width * msg.height
     if n == 0:
         return np.empty(0), np.empty(0)
+    if len(msg.data) < n * msg.point_step:
+        raise ConvertError(f'{where}: expected {n} points of {msg.point_step} bytes '
+                           f'(width {msg.width} x height {msg.height}), got {len(msg.data)} bytes of data')
     if msg.point_step == _POINT_DTYPE.itemsize and [f.name for f in msg.fields] == _STD_NAMES \
             and all(f.offset == g.offset and f.datatype == g.datatype for f, g in zip(msg.fields, _POINT_FIELDS)):
         std = np.frombuffer(msg.data, dtype=_POINT_DTYPE, count=n)
         return std['range'].astype(np.float64), -std['bearing']
     have = [name for name in ('range', 'bearing', 'x', 'y') if name in fields]
     try:
-        dtype = np.dtype({'names': have,
-                          'formats': ['<' + _NP_OF_FIELD[fields[h].datatype] for h in have],
-                          'offsets': [fields[h].offset for h in have], 'itemsize': msg.point_step})
+        formats = ['<' + _NP_OF_FIELD[fields[h].datatype] for h in have]
     except KeyError as exc:
-        raise ConvertError(f'PointCloud2: unsupported field datatype {exc}') from None
+        raise ConvertError(f'{where}: unsupported field datatype {exc}') from None
+    for name, fmt in zip(have, formats):
+        if fields[name].offset + np.dtype(fmt).itemsize > msg.point_step:
+            raise ConvertError(f'{where}: field {name!r} at offset {fields[name].offset} does not fit '
+                               f'in a point_step of {msg.point_step} bytes')
+    dtype = np.dtype({'names': have, 'formats': formats,
+                      'offsets': [fields[h].offset for h in have], 'itemsize': msg.point_step})
     pts = np.frombuffer(msg.data, dtype=dtype, count=n)
     if 'range' in fields and 'bearing' in fields:
         return pts['range'].astype(np.float64), -pts['bearing'].astype(np.float64)
@@ -278,7 +323,7 @@ def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
         x = pts['x'].astype(np.float64)
         y = pts['y'].astype(np.float64)
         return np.hypot(x, y), -np.arctan2(y, x)
-    raise ConvertError(f"PointCloud2: expected fields 'range' and 'bearing' or 'x' and 'y', got {sorted(fields)}")
+    raise ConvertError(f"{where}: expected fields 'range' and 'bearing' or 'x' and 'y', got {sorted(fields)}")
 
 
 def _scan_values(rng: FloatArray, bearing: FloatArray, half_fov: float | None, increment: float
@@ -329,7 +374,25 @@ def laserscan_cdr(ns: int, rng: FloatArray, bearing: FloatArray, *, max_range: f
 
 
 def contacts_from_laserscan(msg: LaserScan) -> tuple[FloatArray, FloatArray]:
-    """``(range, bearing)`` (thesis sign) of every beam with a return in [range_min, range_max]."""
+    """``(range, bearing)`` (thesis sign) of every beam with a return in [range_min, range_max].
+
+    Raises :class:`ConvertError` for a negative stamp, non-finite angles, a zero increment with
+    more than one beam, or a beam count that does not span angle_min..angle_max (one beam of
+    slack, for drivers that count the fan's ends differently).
+    """
+    where = c.SCAN.name
+    _check_stamp(ns_of(msg.header.stamp), where)
+    _check_finite((msg.angle_min, msg.angle_max, msg.angle_increment),
+                  ('angle_min', 'angle_max', 'angle_increment'), where)
+    beams = len(msg.ranges)
+    if beams > 1:
+        if msg.angle_increment == 0.0:
+            raise ConvertError(f'{where}: expected a non-zero angle_increment for {beams} beams')
+        span = msg.angle_min + (beams - 1) * msg.angle_increment - msg.angle_max
+        if abs(span) > abs(msg.angle_increment) * 1.01 + 1e-6:
+            raise ConvertError(f'{where}: {beams} beams of {msg.angle_increment!r} rad from '
+                               f'angle_min {msg.angle_min!r} end at '
+                               f'{msg.angle_max + span!r}, not at angle_max {msg.angle_max!r}')
     r = np.asarray(msg.ranges, dtype=np.float64)
     k = np.flatnonzero(np.isfinite(r) & (r >= msg.range_min) & (r <= msg.range_max))
     angle = msg.angle_min + k * msg.angle_increment
@@ -353,10 +416,17 @@ def rudder_from_msg(msg: JointState) -> tuple[int, float]:
     """``(stamp ns, delta)``; raises :class:`ConvertError` when there is no rudder joint."""
     try:
         i = list(msg.name).index(c.RUDDER_JOINT)
-        return ns_of(msg.header.stamp), float(msg.position[i])
+        delta = float(msg.position[i])
     except (ValueError, IndexError):
         raise ConvertError(f"{c.RUDDER.name}: expected a joint named {c.RUDDER_JOINT!r} with a "
                            f'position, got names {list(msg.name)}') from None
+    return _checked_rudder(ns_of(msg.header.stamp), delta)
+
+
+def _checked_rudder(ns: int, delta: float) -> tuple[int, float]:
+    _check_stamp(ns, c.RUDDER.name)
+    _check_finite((delta,), (f'{c.RUDDER_JOINT} position',), c.RUDDER.name)
+    return ns, delta
 
 
 def rudder_cdr(ns: int, delta: float) -> bytes:
@@ -371,10 +441,11 @@ def rudder_from_cdr(data: bytes) -> tuple[int, float]:
     except cdr.CdrError as exc:
         raise ConvertError(f'{c.RUDDER.name}: {exc}') from None
     try:
-        return msg.ns, float(msg.position[msg.name.index(c.RUDDER_JOINT)])
+        delta = float(msg.position[msg.name.index(c.RUDDER_JOINT)])
     except (ValueError, IndexError):
         raise ConvertError(f"{c.RUDDER.name}: expected a joint named {c.RUDDER_JOINT!r} with a "
                            f'position, got names {msg.name}') from None
+    return _checked_rudder(msg.ns, delta)
 
 
 def debug_msg(values: Sequence[float], out: Float64MultiArray | None = None) -> Float64MultiArray:
@@ -386,9 +457,14 @@ def debug_msg(values: Sequence[float], out: Float64MultiArray | None = None) -> 
 
 def debug_from_msg(msg: Float64MultiArray) -> dict[str, float]:
     """The debug values by name; raises :class:`ConvertError` on a wrong length."""
-    if len(msg.data) != len(c.DEBUG_FIELDS):
-        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(msg.data)}')
-    return dict(zip(c.DEBUG_FIELDS, msg.data))
+    return _debug_values(msg.data)
+
+
+def _debug_values(values: Sequence[float]) -> dict[str, float]:
+    if len(values) != len(c.DEBUG_FIELDS):
+        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(values)}')
+    _check_time(values[0], f'{c.DEBUG.name} {c.DEBUG_FIELDS[0]}')
+    return dict(zip(c.DEBUG_FIELDS, values))
 
 
 def debug_cdr(values: Sequence[float]) -> bytes:
@@ -402,9 +478,7 @@ def debug_from_cdr(data: bytes) -> dict[str, float]:
         values = cdr.read_float64_array(data)
     except cdr.CdrError as exc:
         raise ConvertError(f'{c.DEBUG.name}: {exc}') from None
-    if len(values) != len(c.DEBUG_FIELDS):
-        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(values)}')
-    return dict(zip(c.DEBUG_FIELDS, values))
+    return _debug_values(values)
 
 
 def ack_cdr(ns: int, participant: str) -> bytes:
@@ -415,9 +489,10 @@ def ack_cdr(ns: int, participant: str) -> bytes:
 def ack_from_cdr(data: bytes) -> tuple[int, str]:
     """``(stamp ns, participant)`` of the CDR bytes of an ack."""
     try:
-        return cdr.read_header(data)
+        ns, participant = cdr.read_header(data)
     except cdr.CdrError as exc:
         raise ConvertError(f'{c.ACK.name}: {exc}') from None
+    return _check_stamp(ns, c.ACK.name), participant
 
 
 def clock_cdr(ns: int) -> bytes:
@@ -453,10 +528,17 @@ def path_msg(start: tuple[float, float], waypoints: Sequence[tuple[float, float]
 
 
 def waypoints_from_path(msg: Path) -> tuple[tuple[float, float], list[tuple[float, float]]]:
-    """``(start, waypoints)`` NED from :func:`path_msg`; raises when there is no waypoint."""
+    """``(start, waypoints)`` NED from :func:`path_msg`; raises when there is no waypoint, a
+    position is not finite or a pose repeats the one before it (a leg of zero length has no
+    track heading)."""
     pts = [(p.pose.position.y, p.pose.position.x) for p in msg.poses]
     if len(pts) < 2:
         raise ConvertError(f'{c.PATH.name}: expected the start and at least one waypoint, got {len(pts)} poses')
+    for k, (north, east) in enumerate(pts):
+        _check_finite((east, north), (f'poses[{k}] x', f'poses[{k}] y'), c.PATH.name)
+        if k and (north, east) == pts[k - 1]:
+            raise ConvertError(f'{c.PATH.name}: poses[{k}] is poses[{k - 1}] again '
+                               f'(x={east!r}, y={north!r}): a leg needs a length')
     return pts[0], pts[1:]
 
 

@@ -9,6 +9,7 @@ one ``spin_once`` per event: that took the lockstep suite from 683 to 812 steps/
 """
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable, Sequence
 
@@ -54,6 +55,8 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
 
     A :class:`NodeExit` ends the spin, is logged by the node's logger and becomes the exit code;
     a bad parameter (ValueError while the node is built) is one line on stderr and exit code 2.
+    Callbacks drop malformed messages themselves (:class:`BadMessages`), so any other exception
+    from a callback is a bug and ends the node with its traceback.
     With ``REMUS_CALLBACK_CPU=1`` the node logs its callbacks' CPU at the end
     (:mod:`remus_msgs_py.callback_cpu`).
     """
@@ -62,14 +65,27 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
     from rclpy.experimental import EventsExecutor
     from rclpy.task import Future
 
+    argv = list(sys.argv if args is None else args)
+    own = argv[1:argv.index('--ros-args')] if '--ros-args' in argv else argv[1:]
+    if '-h' in own or '--help' in own:
+        print(usage(factory, argv[0] if argv else 'node'))
+        return 0
     prepare()
-    rclpy.init(args=list(sys.argv if args is None else args))
+    try:
+        rclpy.init(args=argv)
+    except RuntimeError as exc:  # RCLError: bad --ros-args, e.g. a params file it cannot read
+        print(f'error: {str(exc).split(", at /")[0]}', file=sys.stderr)
+        return 2
     node = None
     executor = None
     cpu = None
     code = 0
     try:
-        node = factory()
+        try:
+            node = factory()
+        except ValueError as exc:  # a bad parameter; a ValueError later is a bug, not input
+            raise NodeExit(2, f'error: {exc}') from None
+        warn_undeclared(node)
         cpu = instrument(node)
         executor = EventsExecutor()
         executor.add_node(node)
@@ -94,17 +110,28 @@ def spin_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> 
             node.get_logger().error(str(exc))
         else:
             print(str(exc), file=sys.stderr)
-    except ValueError as exc:
-        code = 2
-        if node is not None:
-            node.get_logger().error(str(exc))
-        else:
-            print(f'error: {exc}', file=sys.stderr)
     finally:
         if cpu is not None:  # not the node's logger: after Ctrl-C its /rosout publish fails
             print(f'[{node.get_name()}] callback CPU per call: {cpu.summary()}', file=sys.stderr)
         _tear_down(rclpy, executor, node)
     return code
+
+
+def usage(factory: Callable[[], Any], prog: str) -> str:
+    """``--help`` of a node command: how to pass parameters, then what its module says."""
+    doc = (sys.modules[factory.__module__].__doc__ or '').strip()
+    name = os.path.basename(prog)
+    return (f'usage: {name} [--ros-args [-p NAME:=VALUE ...] [--params-file FILE] '
+            f'[-r FROM:=TO ...]]\n\n{doc}\n\nParameters, topics and QoS: docs/contract.md.')
+
+
+def warn_undeclared(node: Any) -> None:
+    """Warn about parameters given to ``node`` (``-p``, ``--params-file``) that it does not
+    have: ROS ignores them, so a typo would silently leave the default in force."""
+    given = getattr(node, '_parameter_overrides', {})  # rclpy keeps them per node
+    stray = sorted(name for name in given if not node.has_parameter(name))
+    if stray:
+        node.get_logger().warning(f'ignoring parameters this node does not have: {", ".join(stray)}')
 
 
 def _tear_down(rclpy: Any, executor: Any, node: Any) -> None:

@@ -119,6 +119,8 @@ def _convert(hint: Any, value: Any, source: str, path: str) -> Any:
         return _convert_tuple(hint, value, source, path)
     if origin is typing.Literal:
         allowed = typing.get_args(hint)
+        if isinstance(value, bool) and ('off', 'on')[value] in allowed:
+            return ('off', 'on')[value]  # YAML 1.1 (PyYAML, ROS parameters) reads off/on as bools
         if value not in allowed:
             choices = ', '.join(repr(a) for a in allowed)
             raise ConfigError(source, path, f'expected one of {choices}, got {_describe(value)}')

@@ -78,7 +78,11 @@ class SonarNode(Node):
         self.answer(t, c.stamp_ns(t), x[0], x[1], x[2])
 
     def on_odometry(self, msg: Odometry) -> None:
-        ns, x = state_from_odometry(msg, self.psi_prev)
+        try:
+            ns, x = state_from_odometry(msg, self.psi_prev)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
         self.psi_prev = x[2]
         self.answer(ns * 1e-9, ns, x[0], x[1], x[2])
 

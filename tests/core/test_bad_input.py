@@ -19,7 +19,10 @@ GOOD = textwrap.dedent('''\
     (GOOD.replace('psi_deg: 0.0', 'psi_deg: north'), 'start.psi_deg', 'expected a finite number'),
     (GOOD.replace('psi_deg: 0.0', 'psi_deg: .nan'), 'start.psi_deg', 'expected a finite number'),
     (GOOD.replace('[[100.0, 0.0]]', '[]'), 'waypoints', 'at least one waypoint'),
-    (GOOD + 'speed: 2.0\n', 'speed', 'unknown key'),
+    (GOOD + 'speed: 2.0\n', 'speed', 'unknown key (expected one of: autopilot, current, '),
+    (GOOD.replace('[[100.0, 0.0]]', '[[100.0, 0.0], [41.0]]'), 'waypoints[1]',
+     'expected [north, east] or {north: .., east: ..}, got a list of 1: [41.0]'),
+    (GOOD + 'vehicle_file: nosuch.yaml\n', 'vehicle_file', 'nosuch.yaml: cannot read file'),
     (GOOD + 'autopilot: {guidance: {look_ahead: nine}}\n', 'autopilot.guidance.look_ahead',
      'expected a finite number'),
     (GOOD + 'sonar: {max_range: -1.0}\n', 'sonar', 'max_range must be > 0'),
@@ -56,3 +59,14 @@ def test_missing_scenario_file_exits_2_without_traceback(tmp_path):
     assert proc.returncode == 2
     assert 'Traceback' not in proc.stderr
     assert 'no such scenario file' in proc.stderr
+
+
+@pytest.mark.parametrize('written', ['off', 'no', 'false', "'off'"])
+def test_an_unquoted_off_is_the_choice_off_not_a_boolean(tmp_path, written):
+    from remus_mission.scenario import load_scenario
+    path = tmp_path / 'off.yaml'
+    path.write_text(GOOD + f'autopilot: {{avoidance: {{increase_weight: {written}}}}}\n')
+    assert load_scenario(path).autopilot.avoidance.increase_weight == 'off'
+    path.write_text(GOOD + 'autopilot: {avoidance: {increase_weight: on}}\n')  # not a choice
+    with pytest.raises(ValueError, match="increase_weight: expected one of 'off', 'appendix', got bool True"):
+        load_scenario(path)

@@ -339,8 +339,26 @@ def test_record_options_that_need_the_lockstep_or_a_sign_are_refused_before_reco
     (['--resend-period', '0'], '--resend-period must be > 0 s'),
     (['--wait-timeout', '-1'], '--wait-timeout must be > 0 s'),
     (['--delay', '-0.5'], '--delay must be >= 0 s'),
+    (['--start-offset', '999'], '--start-offset 999 s is past the end of'),
+    (['--remap', '/remus/nosuch:=/x'], '--remap of /remus/nosuch: not among the topics played'),
+    (['--topics', '/remus/state/ned', '--wait-for', '/my/rudder'],
+     '--wait-for /my/rudder: neither recorded in'),
 ])
-def test_replay_timing_options_out_of_range_are_refused_before_playing(lockstep_run, args, says):
+def test_replay_options_that_cannot_play_are_refused_before_playing(lockstep_run, args, says):
     proc = sim('replay', str(lockstep_run / 'run.mcap'), *args)
     assert proc.returncode == 2 and says in proc.stderr, proc.stderr
     assert 'published' not in proc.stderr
+
+
+def test_info_and_replay_take_a_rosbag2_directory(tmp_path, lockstep_run, domain):
+    folder = tmp_path / 'bag'
+    folder.mkdir()
+    (folder / 'run.mcap').write_bytes((lockstep_run / 'run.mcap').read_bytes())
+    assert sim('bag', 'metadata', str(folder / 'run.mcap')).returncode == 0
+    proc = sim('info', str(folder))
+    assert proc.returncode == 0 and f'bag:       {folder / "run.mcap"}' in proc.stdout, proc.stderr
+    proc = sim('replay', str(folder), '--topics', c.PATH.name, domain=domain)
+    assert proc.returncode == 0 and 'published 2 messages on 2 topics' in proc.stderr, proc.stderr
+    (folder / 'other.mcap').write_bytes(b'')
+    proc = sim('info', str(folder))
+    assert proc.returncode == 2 and 'exactly one .mcap file, found 2' in proc.stderr

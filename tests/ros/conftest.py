@@ -11,8 +11,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
+from typing import Iterator
 
 import pytest
+
+from remus_mission.launch.domain import acquire_domain
 
 BIN = Path(sys.executable).parent
 DATA = Path(__file__).parent / 'data'
@@ -79,3 +82,15 @@ def wait_for(path: Path, timeout: float) -> None:
 @pytest.fixture
 def domain() -> int:
     return next_domain()
+
+
+@pytest.fixture
+def held_domain() -> Iterator[int]:
+    """A domain id held through the launcher's lock files for the whole test, for tests that
+    start nodes themselves (``domain`` is for ``remus-sim run --domain-id``, which takes the
+    lock itself)."""
+    lock = acquire_domain()
+    try:
+        yield lock.domain_id
+    finally:
+        lock.release()

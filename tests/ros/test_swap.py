@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from remus_mission.bag import bag_info
 from remus_mission.results import read_csv
 
 from .conftest import DATA, assert_no_orphans, ros_env, run_sim
@@ -69,4 +70,9 @@ def test_a_sonar_driver_on_remapped_topics_feeds_the_autopilot(tmp_path, domain,
     assert doc['psi_oa_max_deg'] > 1.0  # the driver's contacts reached the avoidance law
     cols = read_csv(run_dir / 'trajectory.csv')
     assert cols['in_window'].max() >= 1
+    # the recorder took the autopilot's remaps: the bag holds the driver's contacts, one of
+    # each view per state, under the contract's names
+    counts = {t.name: t.message_count for t in bag_info(run_dir / 'run.mcap').topics}
+    assert counts['/remus/sonar/points'] == counts['/remus/sonar/scan'] == counts['/remus/state/ned']
+    assert '/driver/points' not in counts
     assert_no_orphans(run_dir)

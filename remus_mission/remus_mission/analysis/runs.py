@@ -98,11 +98,11 @@ def load_run(path: Path | str, *, scenario: Scenario | None = None) -> Run:
     if not p.exists():
         raise RunLoadError(f'{p}: no such file or directory')
     if p.is_dir():
-        found = sorted(p.glob('*.mcap'))
-        if len(found) != 1:
-            raise RunLoadError(f'{p}: expected a rosbag2 directory with exactly one .mcap file, '
-                               f'found {len(found)}')
-        p = found[0]
+        from ..bag import BagError, bag_file
+        try:
+            p = bag_file(p)
+        except BagError as exc:
+            raise RunLoadError(str(exc)) from None
     suffix = p.suffix.lower()
     if suffix == '.csv':
         return _load_csv(p, scenario)

@@ -84,8 +84,20 @@ class RawMessage(NamedTuple):
     qos_yaml: str
 
 
+def bag_file(path: str | os.PathLike[str]) -> Path:
+    """``path`` itself, or for a rosbag2 bag directory the one ``.mcap`` file in it."""
+    p = Path(path)
+    if not p.is_dir():
+        return p
+    found = sorted(p.glob('*.mcap'))
+    if len(found) != 1:
+        raise BagError(f'{p}: expected a rosbag2 directory with exactly one .mcap file, '
+                       f'found {len(found)}')
+    return found[0]
+
+
 def _load(path: str | os.PathLike[str], allow_truncated: bool) -> Layout:
-    layout = read_layout(Path(path))
+    layout = read_layout(bag_file(path))
     if (layout.problem or layout.bad_blocks) and not allow_truncated:
         counts = layout.counts or {}
         readable = sum(counts.values())

@@ -138,6 +138,18 @@ def _join_timeout(args: argparse.Namespace, timeout: float) -> float:
     return startup_timeout(timeout) / 2.0
 
 
+def _autopilot_remaps(args: argparse.Namespace) -> list[str]:
+    """The run's ``--remap autopilot:FROM:=TO`` rules as the recorder's own ``-r`` rules: the
+    bag then holds what the autopilot took (a sonar driver's contacts on its own topic) under
+    the contract's name, which is what a replay into an autopilot plays."""
+    out: list[str] = []
+    for item in getattr(args, 'remap', []):
+        node, _, rule = item.partition(':')
+        if node == 'autopilot':
+            out += ['-r', rule]
+    return out
+
+
 def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]:
     """The recorder process of a ``remus-sim run`` (none with ``--no-record``).
 
@@ -158,11 +170,13 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
     bag = args.record if args.record is not None else run_dir / 'run.mcap'
     if args.record is not None:
         check_writable(bag, getattr(args, 'force', False))
+    if Path(bag).exists():  # only with --force (checked above, or the run folder's --force)
+        Path(bag).unlink()
     scenario = scenario_from_args(args)
     lockstep = args.mode == 'lockstep'
     timeout = float(getattr(args, 'timeout', 10.0))
     params = RecorderParams(
-        output=str(Path(bag).resolve()), overwrite=True,
+        output=str(Path(bag).resolve()), overwrite=False,  # the file is reused by hand later
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
@@ -176,6 +190,6 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
     files.write_text(yaml.safe_dump(doc, sort_keys=True), encoding='utf-8')
     print(f'recording to {bag}', file=sys.stderr)
     return [ProcessSpec('recorder', (console_command('remus-recorder'), '--ros-args',
-                                     '--params-file', str(files)),
+                                     '--params-file', str(files), *_autopilot_remaps(args)),
                         participant=RECORDER_PARTICIPANT, lag=RECORDER_LAG if lockstep else 0,
                         stop_first=True)]

@@ -83,7 +83,11 @@ def main(args: argparse.Namespace) -> int:
             raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
         os.environ['ROS_DOMAIN_ID'] = str(args.domain_id)
 
-    checked_info(args.bag)  # the whole file, before anything is published
+    info = checked_info(args.bag)  # the whole file, before anything is published
+    duration = info.duration_ns / 1e9
+    if args.start_offset > duration:
+        raise UsageError(f'--start-offset {args.start_offset:g} s is past the end of {args.bag} '
+                         f'({duration:.4f} s long)')
 
     def log(line: str) -> None:
         print(f'remus-sim replay: {line}', file=sys.stderr)
