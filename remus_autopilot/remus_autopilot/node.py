@@ -29,7 +29,7 @@ from remus_msgs_py.convert import (ConvertError, contacts_from_cdr, contacts_fro
                                    ns_of, rudder_cdr, state_from_ned_cdr, state_from_odometry,
                                    waypoints_from_path)
 from remus_msgs_py.lockstep import ping_due
-from remus_msgs_py.nodes import BadMessages, NodeExit, spin_node
+from remus_msgs_py.nodes import BadMessages, NodeExit, older_state, spin_node
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -142,6 +142,8 @@ class AutopilotNode(Node):
             if ns == self.answered_ns and self.answer_msgs is not None:  # lockstep resend
                 self.debug_pub.publish(self.answer_msgs[0])
                 self.rudder_pub.publish(self.answer_msgs[1])
+            elif ns < self.answered_ns:
+                self.bad.drop(older_state(ns, self.answered_ns))
             return
         if self.pending is None or self.pending[1] != ns:
             self.pending_since = time.monotonic()

@@ -16,7 +16,7 @@ from typing import Any, Callable, Sequence
 from .callback_cpu import instrument
 from .process import prepare
 
-__all__ = ['BadMessages', 'NodeExit', 'SHUTDOWN_TIMEOUT', 'spin_node']
+__all__ = ['BadMessages', 'NodeExit', 'SHUTDOWN_TIMEOUT', 'older_state', 'spin_node', 'usage', 'warn_undeclared']
 
 SHUTDOWN_TIMEOUT = 2.0
 """Seconds the executor's shutdown may wait for a spin still running (none is, in spin_node)."""
@@ -36,6 +36,14 @@ class BadMessages:
         self.count += 1
         if self.count <= self.shown:
             self.logger.warning(f'dropped a bad message: {exc}')
+
+
+def older_state(ns: int, answered_ns: int) -> ValueError:
+    """What a node says when it ignores a state older than one it already answered: time only
+    runs forward, so this is a second state publisher or a bag played again from its start."""
+    return ValueError(f'state at t={ns / 1e9} s is older than the one answered at '
+                      f't={answered_ns / 1e9} s: ignored (a second publisher of the state, or '
+                      'a replay that started again?)')
 
 
 class NodeExit(Exception):

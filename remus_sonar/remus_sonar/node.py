@@ -19,7 +19,7 @@ from remus_msgs_py import contract as c
 from remus_msgs_py.convert import (ConvertError, laserscan_cdr, pointcloud_cdr, state_from_ned_cdr,
                                    state_from_odometry)
 from remus_msgs_py.lockstep import ping_due
-from remus_msgs_py.nodes import BadMessages, spin_node
+from remus_msgs_py.nodes import BadMessages, older_state, spin_node
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.qos import topic_profile
 from remus_msgs_py.rosparams import declare_mapping
@@ -93,6 +93,8 @@ class SonarNode(Node):
                 self.points_pub.publish(self.last[1])
                 if self.last[2] is not None:
                     self.scan_pub.publish(self.last[2])
+            else:
+                self.bad.drop(older_state(ns, self.last[0]))
             return
         if not ping_due(t, self.next_ping):
             return

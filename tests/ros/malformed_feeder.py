@@ -78,6 +78,10 @@ def main() -> int:
         state.publish(cdr.float64_array(values))
         bad += 1
     after = answered(STEP)
+    state.publish(cv.state_ned_cdr(0.0, (0.0, 0.0, 0.0, 0.0, 0.0)))  # older than the last answered
+    bad += 1
+    for _ in range(6):
+        rclpy.spin_once(node, timeout_sec=0.05)
     print(json.dumps({'answered': first and after, 'bad': bad}), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()

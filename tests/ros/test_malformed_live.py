@@ -13,17 +13,18 @@ import pytest
 from .conftest import BIN, ros_env
 
 FEEDER = Path(__file__).parent / 'malformed_feeder.py'
+OLDER = 'state at t=0.0 s is older than the one answered at t=0.0625 s: ignored'
 
 
 @pytest.mark.parametrize('node, expected', [
     ('autopilot', ['/remus/mission/path: poses[2] is poses[1] again',
                    '/remus/sonar/points: sensor_msgs/msg/PointCloud2: sequence of',
                    '/remus/sonar/points: expected 3 points of 8 bytes',
-                   '/remus/state/ned: expected a finite t, got nan']),
+                   '/remus/state/ned: expected a finite t, got nan', OLDER]),
     ('sonar', ['/remus/state/ned: expected a finite t, got nan',
                '/remus/state/ned: expected a finite north, got inf',
                '/remus/state/ned t: expected a time in [0, 2147483647) s, got 3000000000.0',
-               '/remus/state/ned: expected a finite psi, got nan']),
+               '/remus/state/ned: expected a finite psi, got nan', OLDER]),
 ])
 def test_a_node_drops_each_malformed_message_and_answers_the_next_good_one(held_domain, node,
                                                                            expected):

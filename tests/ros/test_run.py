@@ -110,11 +110,13 @@ def test_a_mission_that_runs_out_of_time_is_reported_as_not_completed(tmp_path, 
 def test_a_missing_node_fails_with_a_timeout_naming_it(tmp_path, domain, left_out, named):
     run_dir = tmp_path / 'run'
     t0 = time.monotonic()
-    proc = run_sim(['run', OBSTACLE, '--run-dir', str(run_dir), f'--no-{left_out}', '--timeout', '2'],
-                   domain, timeout=60)
+    proc = run_sim(['run', OBSTACLE, '--run-dir', str(run_dir), f'--no-{left_out}', '--timeout', '2',
+                    '--json'], domain, timeout=60)
     assert proc.returncode == 3
     assert named in proc.stderr, proc.stderr
     assert 'last lines of' in proc.stderr
+    doc = json.loads(proc.stdout)  # --json: the failed run's summary.json on stdout too
+    assert doc == json.loads((run_dir / 'summary.json').read_text()) and doc['run']['failed']
     assert time.monotonic() - t0 < 40
     assert_no_orphans(run_dir)
 

@@ -50,8 +50,10 @@ def _recover(args: argparse.Namespace) -> int:
         f', {report.start_ns / 1e9:.4f} .. {report.end_ns / 1e9:.4f} s')
     print(f'{report.destination}: {report.message_count} messages on '
           f'{sum(1 for n in report.messages_per_topic.values() if n)} topics from '
-          f'{report.chunks_recovered} chunks{span}')
-    print(f'source: {report.source_problem or "intact"}; {report.bytes_salvaged} of '
+          f'{report.chunks_recovered} intact chunks of the source{span}')
+    state = report.source_problem or (f'{len(report.chunks_lost)} corrupt chunks'
+                                      if report.chunks_lost else 'intact')
+    print(f'source: {state}; {report.bytes_salvaged} of '
           f'{report.source_bytes} bytes read'
           + (f'; dropped: {"; ".join(report.chunks_lost)}' if report.chunks_lost else ''))
     return 0

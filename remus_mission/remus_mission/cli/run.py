@@ -110,6 +110,9 @@ def main(args: argparse.Namespace) -> int:
         except RuntimeError as exc:
             raise UsageError(str(exc)) from None
         claims.callback(lock.release)
+        if args.mode == 'lockstep' and args.rate != 1.0:
+            print(f'remus-sim run: warning: --rate {args.rate:g} only paces realtime runs; lockstep '
+                  'runs as fast as the nodes answer (add --mode realtime)', file=sys.stderr)
         nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
         node_args = _node_args(args.remap, args.param)
         extra: list[ProcessSpec] = []
@@ -135,12 +138,13 @@ def main(args: argparse.Namespace) -> int:
                 'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
     for warning in result.warnings:
         print(f'remus-sim run: warning: {warning}', file=sys.stderr)
-    if result.interrupted:
+    if result.interrupted or not result.ok or result.outcome is None:
         _write_summary(run_dir, {'run': run_info})
-        print('remus-sim run: interrupted; every node stopped', file=sys.stderr)
-        return 130
-    if not result.ok or result.outcome is None:
-        _write_summary(run_dir, {'run': run_info})
+        if args.json:  # a script reads the same document as summary.json, failed or not
+            print(json.dumps(json_ready({'run': run_info})))
+        if result.interrupted:
+            print('remus-sim run: interrupted; every node stopped', file=sys.stderr)
+            return 130
         print(failure_report(result, run_dir), file=sys.stderr)
         return 3
     metrics = summarize_run(scenario, run_dir, result.outcome)

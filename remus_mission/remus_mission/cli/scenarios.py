@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+import textwrap
 
 from ..scenario import builtin_scenarios, load_scenario
 
@@ -15,6 +16,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     for name, path in builtin_scenarios().items():
         s = load_scenario(path)
-        first = ' '.join(s.description.split())[:90]
+        first = textwrap.shorten(s.description, 90, placeholder=' ...')
         print(f'{name:28s} {first}' + (f'\n{"":28s} {path}' if args.paths else ''))
     return 0
