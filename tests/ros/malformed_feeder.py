@@ -3,6 +3,7 @@ one was answered: the live half of tests/msgs/test_malformed.py.
 
     python malformed_feeder.py autopilot   # path, states and clouds in; a rudder out
     python malformed_feeder.py sonar       # states in; a cloud out
+    python malformed_feeder.py dynamics    # rudders in (realtime); states go on
 
 A good state is answered first (so both sides have matched and nothing after it is lost),
 then the bad messages go out, then a second good state. Prints one JSON line:
@@ -38,6 +39,8 @@ def main() -> int:
     node = Node('malformed_feeder')
     got: set[int] = set()
     state = node.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
+    if mode == 'dynamics':
+        return feed_dynamics(node)
     if mode == 'autopilot':
         path = node.create_publisher(Path, c.PATH.name, topic_profile(c.PATH))
         points = node.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
@@ -83,6 +86,32 @@ def main() -> int:
     for _ in range(6):
         rclpy.spin_once(node, timeout_sec=0.05)
     print(json.dumps({'answered': first and after, 'bad': bad}), flush=True)
+    node.destroy_node()
+    rclpy.try_shutdown()
+    return 0
+
+
+def feed_dynamics(node: Node) -> int:
+    """A realtime dynamics: a rudder that is not finite and one stamped after its newest state
+    are dropped; it goes on stepping and takes the next good rudder."""
+    states: list[int] = []
+    node.create_subscription(Float64MultiArray, c.STATE_NED.name,
+                             lambda d: states.append(c.stamp_ns(cv.state_from_ned_cdr(d)[0])),
+                             topic_profile(c.STATE_NED), raw=True)
+    rudder = node.create_publisher(JointState, c.RUDDER.name, topic_profile(c.RUDDER))
+    deadline = time.monotonic() + 20.0
+    while len(states) < 5 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    while rudder.get_subscription_count() < 1 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    newest = states[-1] if states else 0
+    rudder.publish(cv.rudder_cdr(newest, INF))
+    rudder.publish(cv.rudder_cdr(newest + 10**15, 0.1))  # a million seconds ahead
+    rudder.publish(cv.rudder_cdr(newest, 0.05))
+    seen = len(states)
+    while len(states) < seen + 5 and time.monotonic() < deadline:
+        rclpy.spin_once(node, timeout_sec=0.05)
+    print(json.dumps({'answered': len(states) >= seen + 5, 'bad': 2}), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()
     return 0

@@ -13,6 +13,8 @@ import pytest
 from .conftest import BIN, ros_env
 
 FEEDER = Path(__file__).parent / 'malformed_feeder.py'
+ARGS = {'autopilot': ('-p', 'contacts_timeout:=60.0'),
+        'dynamics': ('-p', 'mode:=realtime', '-p', 'rate:=4.0', '-p', 'duration:=600.0')}
 OLDER = 'state at t=0.0 s is older than the one answered at t=0.0625 s: ignored'
 
 
@@ -25,12 +27,13 @@ OLDER = 'state at t=0.0 s is older than the one answered at t=0.0625 s: ignored'
                '/remus/state/ned: expected a finite north, got inf',
                '/remus/state/ned t: expected a time in [0, 2147483647) s, got 3000000000.0',
                '/remus/state/ned: expected a finite psi, got nan', OLDER]),
+    ('dynamics', ['/remus/rudder: expected a finite rudder position, got inf',
+                  '/remus/rudder: stamped t=1000000.'])
 ])
 def test_a_node_drops_each_malformed_message_and_answers_the_next_good_one(held_domain, node,
                                                                            expected):
     env = ros_env(held_domain)
-    argv = [str(BIN / f'remus-{node}'), '--ros-args', '-p', 'contacts_timeout:=60.0'] \
-        if node == 'autopilot' else [str(BIN / f'remus-{node}')]
+    argv = [str(BIN / f'remus-{node}'), '--ros-args', *ARGS.get(node, ())]
     proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                             start_new_session=True)
     try:
