@@ -70,3 +70,15 @@ def test_an_unquoted_off_is_the_choice_off_not_a_boolean(tmp_path, written):
     path.write_text(GOOD + 'autopilot: {avoidance: {increase_weight: on}}\n')  # not a choice
     with pytest.raises(ValueError, match="increase_weight: expected one of 'off', 'appendix', got bool True"):
         load_scenario(path)
+
+
+@pytest.mark.parametrize('setting, says', [
+    ('autopilot.avoidance.increase_weight=bad',
+     "error: --set autopilot.avoidance.increase_weight: expected one of 'off', 'appendix', got str 'bad'"),
+    ('autopilot.guidance.look_ahead=-1',
+     'error: --set autopilot.guidance.look_ahead: autopilot.guidance: look_ahead must be > 0'),
+])
+def test_a_bad_set_value_is_blamed_on_the_set_not_on_the_scenario_file(capsys, setting, says):
+    assert cli_main(['local', 'appendix_a', '--set', setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert says in err and 'appendix_a.yaml' not in err, err

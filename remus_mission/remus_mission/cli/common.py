@@ -7,6 +7,8 @@ from typing import Any
 
 import yaml
 
+from remus_msgs_py.params import ConfigError
+
 from ..scenario import Scenario, find_scenario, load_scenario
 
 __all__ = ['add_scenario_arguments', 'check_writable', 'scenario_from_args']
@@ -52,7 +54,15 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     mode = getattr(args, getattr(args, '_scenario_mode_dest', 'mode'))
     if mode is not None:
         overrides['mode'] = mode
-    return load_scenario(find_scenario(args.scenario), overrides)
+    try:
+        return load_scenario(find_scenario(args.scenario), overrides)
+    except ConfigError as exc:
+        given = {item.partition('=')[0] for item in args.overrides}
+        hits = sorted(k for k in given if k == exc.field or k.startswith(f'{exc.field}.'))
+        if hits:  # the value came from the command line, not from the file
+            raise ConfigError(', '.join(f'--set {k}' for k in hits),
+                              '' if hits == [exc.field] else exc.field, exc.problem) from None
+        raise
 
 
 def check_writable(path: Path, force: bool) -> None:
