@@ -92,3 +92,43 @@ def test_callback_cpu_accounting_is_logged_when_asked(domain):
     assert out.returncode == 5, out.stderr
     line = next(line for line in out.stderr.splitlines() if 'callback CPU per call:' in line)
     assert 'callback on_probe /probe: 1 calls' in line and 'publish /probe: ' in line
+
+
+def _node_command(*args: str, domain: int) -> subprocess.CompletedProcess[str]:
+    from .conftest import BIN
+    return subprocess.run([str(BIN / 'remus-autopilot'), *args], env=ros_env(domain),
+                          capture_output=True, text=True, timeout=30)
+
+
+def test_a_node_command_has_help_and_a_clean_error_for_a_params_file_it_cannot_read(tmp_path, domain):
+    proc = _node_command('--help', domain=domain)
+    assert proc.returncode == 0
+    assert proc.stdout.startswith('usage: remus-autopilot [--ros-args') and 'sliding' in proc.stdout.lower()
+    for text in (None, 'a: [\n'):
+        path = tmp_path / 'p.yaml'
+        if text is not None:
+            path.write_text(text)
+        proc = _node_command('--ros-args', '--params-file', str(path), domain=domain)
+        assert proc.returncode == 2 and "error: failed to initialize rcl: Couldn't parse params file" \
+            in proc.stderr and 'Traceback' not in proc.stderr, proc.stderr
+
+
+def test_a_parameter_the_node_does_not_have_is_named_in_a_warning(tmp_path, domain):
+    import signal
+    import time
+    from .conftest import BIN
+    log = tmp_path / 'autopilot.log'
+    with log.open('w') as err:
+        proc = subprocess.Popen([str(BIN / 'remus-autopilot'), '--ros-args',
+                                 '-p', 'autopilot.guidance.look_ahed:=12.0',
+                                 '-p', 'autopilot.guidance.look_ahead:=11.0'],
+                                env=ros_env(domain), stdout=subprocess.DEVNULL, stderr=err)
+        end = time.monotonic() + 30.0
+        while 'lockstep, contacts' not in log.read_text() and time.monotonic() < end:
+            time.sleep(0.1)
+        time.sleep(0.5)  # the warning follows the node's first line
+        proc.send_signal(signal.SIGINT)
+        proc.wait(timeout=15)
+    lines = [ln for ln in log.read_text().splitlines() if 'ignoring parameters' in ln]
+    assert len(lines) == 1 and lines[0].endswith(
+        'ignoring parameters this node does not have: autopilot.guidance.look_ahed'), log.read_text()
