@@ -70,9 +70,12 @@ def test_a_sonar_driver_on_remapped_topics_feeds_the_autopilot(tmp_path, domain,
     assert doc['psi_oa_max_deg'] > 1.0  # the driver's contacts reached the avoidance law
     cols = read_csv(run_dir / 'trajectory.csv')
     assert cols['in_window'].max() >= 1
-    # the recorder took the autopilot's remaps: the bag holds the driver's contacts, one of
-    # each view per state, under the contract's names
+    # the recorder took the autopilot's remaps: the bag holds the driver's contacts under the
+    # contract's names. Not one per state exactly: the driver is no lockstep participant, so
+    # what it sends before its publisher matched the recorder is lost (5 of 331 once, in CI)
     counts = {t.name: t.message_count for t in bag_info(run_dir / 'run.mcap').topics}
-    assert counts['/remus/sonar/points'] == counts['/remus/sonar/scan'] == counts['/remus/state/ned']
-    assert '/driver/points' not in counts
+    states = counts['/remus/state/ned']
+    assert states * 0.9 <= counts['/remus/sonar/points'] <= states
+    assert states * 0.9 <= counts['/remus/sonar/scan'] <= states
+    assert '/driver/points' not in counts and '/driver/scan' not in counts
     assert_no_orphans(run_dir)
