@@ -83,7 +83,10 @@ def _check_stamp(ns: int, where: str) -> int:
 
 def _check_finite(values: Sequence[float], names: Sequence[str], where: str) -> None:
     """Raise naming the first of ``values`` that is NaN or infinite."""
-    for name, v in zip(names, values):
+    total = sum(values)
+    if total - total == 0.0:  # all finite: the per-step readers' fast path (inf - inf is NaN)
+        return
+    for name, v in zip(names, values):  # a NaN or inf, or finite values whose sum overflowed
         if not math.isfinite(v):
             raise ConvertError(f'{where}: expected a finite {name}, got {v!r}')
 

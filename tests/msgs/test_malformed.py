@@ -43,6 +43,11 @@ def test_a_state_with_a_time_no_stamp_can_carry_or_a_non_finite_value_is_refused
         cv.state_from_ned(msg)
 
 
+def test_finite_values_whose_sum_overflows_are_still_finite():
+    values = (1.0, 1e308, 1e308, 0.0, 0.0, 0.0)  # the fast check sums them: inf, then looks closer
+    assert cv.state_from_ned_cdr(cdr.float64_array(values)) == (1.0, values[1:])
+
+
 def odometry(**kw) -> Odometry:
     msg = cv.odometry_msg(1_000_000_000, (10.0, 20.0, 0.5, 0.1, 0.01), 1.5)
     o = msg.pose.pose.orientation
