@@ -51,8 +51,8 @@ class NodeUnderTestGone(RuntimeError):
 @dataclass
 class ReplayReport:
     """What a replay did: messages published per (published) topic, topics skipped and why,
-    steps whose answer never came (with ``wait_for``), steps re-sent while waiting for their
-    answer, passes played, interrupted or not."""
+    steps whose answer never came (with ``wait_for``), re-sends of a step while waiting for
+    its answer, passes played, interrupted or not."""
 
     published: dict[str, int] = field(default_factory=dict)
     skipped: tuple[tuple[str, str], ...] = ()

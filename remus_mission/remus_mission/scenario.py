@@ -175,6 +175,7 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     if 'obstacle_layout' in preset and 'obstacle_layout' not in top:
         top['obstacle_layout'] = preset['obstacle_layout']
     spec = build(ScenarioFile, top, source)
+    _check_legs(spec, source)
     vehicle = _vehicle(spec, blocks['vehicle'], preset.get('vehicle', {}), source, base_dir)
     sonar = build(SonarParams, _layers(default_sonar_data(), preset, blocks, 'sonar'), source, 'sonar')
     autopilot = build(AutopilotParams, _layers(default_autopilot_data(), preset, blocks, 'autopilot'),
@@ -187,6 +188,18 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         obstacle_specs=spec.obstacles, obstacle_layout=spec.obstacle_layout,
         dt=spec.dt, duration=spec.duration, current=spec.current, vehicle=vehicle, sonar=sonar,
         autopilot=autopilot, dynamics=dynamics)
+
+
+def _check_legs(spec: ScenarioFile, source: str) -> None:
+    """Refuse a waypoint that repeats the point before it: a leg of zero length has no track
+    heading (the autopilot's :func:`remus_autopilot.guidance.make_track` refuses it too)."""
+    previous = (spec.start.north, spec.start.east)
+    for i, w in enumerate(spec.waypoints):
+        if (w.north, w.east) == previous:
+            before = 'the start' if i == 0 else f'waypoints[{i - 1}]'
+            raise ConfigError(source, f'waypoints[{i}]', f'repeats {before} ({w.north}, {w.east}): '
+                              'a leg needs a length')
+        previous = (w.north, w.east)
 
 
 def _layers(defaults: Mapping[str, Any], preset: Mapping[str, Any], blocks: Mapping[str, Any],

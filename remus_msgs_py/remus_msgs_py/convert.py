@@ -68,10 +68,10 @@ _MAX_T = float(2 ** 31 - 1)
 """[s] the latest time a ``builtin_interfaces/Time`` (int32 seconds) can carry."""
 
 
-def _check_time(t: float, where: str) -> None:
-    """Raise unless ``t`` [s] is a time a stamp can carry: finite, in [0, 2**31 - 1)."""
+def _check_time(t: float, where: str, name: str) -> None:
+    """Raise unless field ``name`` [s] of ``where`` is a time a stamp can carry: in [0, 2**31 - 1)."""
     if not 0.0 <= t < _MAX_T:  # False for NaN too
-        raise ConvertError(f'{where}: expected a time in [0, {_MAX_T:.0f}) s, got {t!r}')
+        raise ConvertError(f'{where} {name}: expected a time in [0, {_MAX_T:.0f}) s, got {t!r}')
 
 
 def _check_stamp(ns: int, where: str) -> int:
@@ -144,7 +144,7 @@ def _state_from_values(d: Sequence[float]) -> tuple[float, NedState]:
         raise ConvertError(f'{c.STATE_NED.name}: expected {len(c.STATE_NED_FIELDS)} values '
                            f'{c.STATE_NED_FIELDS}, got {len(d)}')
     _check_finite(d, c.STATE_NED_FIELDS, c.STATE_NED.name)
-    _check_time(d[0], f'{c.STATE_NED.name} {c.STATE_NED_FIELDS[0]}')
+    _check_time(d[0], c.STATE_NED.name, c.STATE_NED_FIELDS[0])
     return d[0], (d[1], d[2], d[3], d[4], d[5])
 
 
@@ -416,7 +416,8 @@ def rudder_msg(ns: int, delta: float, out: JointState | None = None) -> JointSta
 
 
 def rudder_from_msg(msg: JointState) -> tuple[int, float]:
-    """``(stamp ns, delta)``; raises :class:`ConvertError` when there is no rudder joint."""
+    """``(stamp ns, delta)``; raises :class:`ConvertError` when there is no rudder joint, its
+    position is not finite or the stamp is negative."""
     try:
         i = list(msg.name).index(c.RUDDER_JOINT)
         delta = float(msg.position[i])
@@ -428,7 +429,8 @@ def rudder_from_msg(msg: JointState) -> tuple[int, float]:
 
 def _checked_rudder(ns: int, delta: float) -> tuple[int, float]:
     _check_stamp(ns, c.RUDDER.name)
-    _check_finite((delta,), (f'{c.RUDDER_JOINT} position',), c.RUDDER.name)
+    if not math.isfinite(delta):
+        raise ConvertError(f'{c.RUDDER.name}: expected a finite {c.RUDDER_JOINT} position, got {delta!r}')
     return ns, delta
 
 
@@ -459,14 +461,15 @@ def debug_msg(values: Sequence[float], out: Float64MultiArray | None = None) -> 
 
 
 def debug_from_msg(msg: Float64MultiArray) -> dict[str, float]:
-    """The debug values by name; raises :class:`ConvertError` on a wrong length."""
+    """The debug values by name; raises :class:`ConvertError` on a wrong length or a ``t``
+    no stamp can carry."""
     return _debug_values(msg.data)
 
 
 def _debug_values(values: Sequence[float]) -> dict[str, float]:
     if len(values) != len(c.DEBUG_FIELDS):
         raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(values)}')
-    _check_time(values[0], f'{c.DEBUG.name} {c.DEBUG_FIELDS[0]}')
+    _check_time(values[0], c.DEBUG.name, c.DEBUG_FIELDS[0])
     return dict(zip(c.DEBUG_FIELDS, values))
 
 
@@ -531,17 +534,14 @@ def path_msg(start: tuple[float, float], waypoints: Sequence[tuple[float, float]
 
 
 def waypoints_from_path(msg: Path) -> tuple[tuple[float, float], list[tuple[float, float]]]:
-    """``(start, waypoints)`` NED from :func:`path_msg`; raises when there is no waypoint, a
-    position is not finite or a pose repeats the one before it (a leg of zero length has no
-    track heading)."""
+    """``(start, waypoints)`` NED from :func:`path_msg`; raises when there is no waypoint or a
+    position is not finite (a leg of zero length is the track's to refuse:
+    ``remus_autopilot.guidance.make_track``)."""
     pts = [(p.pose.position.y, p.pose.position.x) for p in msg.poses]
     if len(pts) < 2:
         raise ConvertError(f'{c.PATH.name}: expected the start and at least one waypoint, got {len(pts)} poses')
     for k, (north, east) in enumerate(pts):
         _check_finite((east, north), (f'poses[{k}] x', f'poses[{k}] y'), c.PATH.name)
-        if k and (north, east) == pts[k - 1]:
-            raise ConvertError(f'{c.PATH.name}: poses[{k}] is poses[{k - 1}] again '
-                               f'(x={east!r}, y={north!r}): a leg needs a length')
     return pts[0], pts[1:]
 
 

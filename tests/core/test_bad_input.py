@@ -82,3 +82,34 @@ def test_a_bad_set_value_is_blamed_on_the_set_not_on_the_scenario_file(capsys, s
     assert cli_main(['local', 'appendix_a', '--set', setting]) == 2
     err = capsys.readouterr().err.strip()
     assert says in err and 'appendix_a.yaml' not in err, err
+
+
+@pytest.mark.parametrize('text, field, says', [
+    (GOOD.replace('[[100.0, 0.0]]', '[[0.0, 0.0]]'), 'waypoints[0]', 'repeats the start (0.0, 0.0)'),
+    (GOOD.replace('[[100.0, 0.0]]', '[[100.0, 0.0], [100.0, 0.0]]'), 'waypoints[1]',
+     'repeats waypoints[0] (100.0, 0.0): a leg needs a length'),
+])
+def test_a_waypoint_that_repeats_the_point_before_it_is_refused(tmp_path, capsys, text, field, says):
+    path = tmp_path / 'legs.yaml'
+    path.write_text(text)
+    assert cli_main(['local', str(path)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert f'{path}: {field}: {says}' in err, err
+
+
+@pytest.mark.parametrize('setting, blamed', [
+    ('autopilot.guidance={look_ahead: nine}', '--set autopilot.guidance: autopilot.guidance.look_ahead'),
+    ('waypoints=[[1, 2], [1, 2, 3]]', '--set waypoints: waypoints[1]'),
+])
+def test_a_set_of_a_whole_block_is_blamed_for_an_error_inside_it(capsys, setting, blamed):
+    assert cli_main(['local', 'appendix_a', '--set', setting]) == 2
+    err = capsys.readouterr().err.strip()
+    assert blamed in err and 'appendix_a.yaml' not in err, err
+
+
+def test_a_set_beside_a_bad_file_value_leaves_the_blame_on_the_file(tmp_path, capsys):
+    path = tmp_path / 'bad.yaml'
+    path.write_text(GOOD + 'autopilot: {guidance: {look_ahead: -1.0}}\n')
+    assert cli_main(['local', str(path), '--set', 'autopilot.guidance.watch_radius=5']) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith(f'remus-sim local: error: {path}: autopilot.guidance: look_ahead must be > 0'), err

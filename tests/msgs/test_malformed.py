@@ -170,9 +170,8 @@ def path(*points: tuple[float, float]) -> Path:
 
 
 @pytest.mark.parametrize('points, says', [
-    (((0.0, 0.0), (100.0, 0.0), (100.0, 0.0)), 'poses[2] is poses[1] again'),
-    (((0.0, 0.0), (0.0, 0.0)), 'poses[1] is poses[0] again'),
     (((0.0, 0.0), (NAN, 5.0)), 'expected a finite poses[1] y'),
+    (((0.0, 0.0), (1.0, INF)), 'expected a finite poses[1] x'),
 ])
 def test_a_mission_path_the_guidance_cannot_follow_is_refused(points, says):
     assert cv.waypoints_from_path(path((0.0, 0.0), (100.0, 0.0))) == ((0.0, 0.0), [(100.0, 0.0)])

@@ -203,15 +203,16 @@ def test_waiting_for_an_answer_re_sends_the_step_to_a_node_that_missed_it(
         rc, out, err = stop(deaf)
     assert rc == 0, err
     seen = {int(k): v for k, v in json.loads(out.strip().splitlines()[-1]).items()}
-    assert 5 <= len(states) == len(seen)
-    if answered:
+    assert len(states) >= 5 and set(seen) <= set(states)
+    if answered:  # at least one re-send per state (more when a round trip or a match is slow)
         assert proc.returncode == 0, proc.stderr
-        assert f'({len(states)} steps re-sent while waiting' in proc.stderr
-        assert seen == {ns: 2 for ns in states}  # one re-send each, then the next step
-    else:
+        resent = int(proc.stderr.split(' re-sends while waiting')[0].rsplit('(', 1)[1])
+        assert resent >= len(states) and set(seen) == set(states)
+        assert all(n >= 2 for n in seen.values())
+    else:  # no re-send within the wait: no state gets its second copy
         assert proc.returncode == 1
         assert f'error: {len(states)} states got no answer on {c.RUDDER.name}' in proc.stderr
-        assert set(seen.values()) == {1}
+        assert set(seen.values()) == {1} and 're-sends' not in proc.stderr
 
 
 def test_a_node_under_test_that_exits_stops_the_replay_at_once(tmp_path, lockstep_run, domain):

@@ -19,7 +19,7 @@ OLDER = 'state at t=0.0 s is older than the one answered at t=0.0625 s: ignored'
 
 
 @pytest.mark.parametrize('node, expected', [
-    ('autopilot', ['/remus/mission/path: poses[2] is poses[1] again',
+    ('autopilot', ['/remus/mission/path: leg 2 from (100.0, 0.0) to (100.0, 0.0) has no finite, non-zero length',
                    '/remus/sonar/points: sensor_msgs/msg/PointCloud2: sequence of',
                    '/remus/sonar/points: expected 3 points of 8 bytes',
                    '/remus/state/ned: expected a finite t, got nan', OLDER]),
@@ -51,3 +51,4 @@ def test_a_node_drops_each_malformed_message_and_answers_the_next_good_one(held_
     log = out + err
     for line in expected:
         assert f'dropped a bad message: {line}' in log, log
+    assert log.count('dropped a bad message: ') == report['bad'], log  # each bad one, once

@@ -124,9 +124,8 @@ def test_a_parameter_the_node_does_not_have_is_named_in_a_warning(tmp_path, doma
                                  '-p', 'autopilot.guidance.look_ahead:=11.0'],
                                 env=ros_env(domain), stdout=subprocess.DEVNULL, stderr=err)
         end = time.monotonic() + 30.0
-        while 'lockstep, contacts' not in log.read_text() and time.monotonic() < end:
+        while 'ignoring parameters' not in log.read_text() and time.monotonic() < end:
             time.sleep(0.1)
-        time.sleep(0.5)  # the warning follows the node's first line
         proc.send_signal(signal.SIGINT)
         proc.wait(timeout=15)
     lines = [ln for ln in log.read_text().splitlines() if 'ignoring parameters' in ln]

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-from typing import Any
+from typing import Any, Callable
 
 import yaml
 
@@ -54,15 +54,39 @@ def scenario_from_args(args: argparse.Namespace) -> Scenario:
     mode = getattr(args, getattr(args, '_scenario_mode_dest', 'mode'))
     if mode is not None:
         overrides['mode'] = mode
+    path = find_scenario(args.scenario)
     try:
-        return load_scenario(find_scenario(args.scenario), overrides)
+        return load_scenario(path, overrides)
     except ConfigError as exc:
-        given = {item.partition('=')[0] for item in args.overrides}
-        hits = sorted(k for k in given if k == exc.field or k.startswith(f'{exc.field}.'))
-        if hits:  # the value came from the command line, not from the file
-            raise ConfigError(', '.join(f'--set {k}' for k in hits),
-                              '' if hits == [exc.field] else exc.field, exc.problem) from None
-        raise
+        raise _blame_set(exc, args.overrides, lambda: load_scenario(path, {'mode': mode} if mode
+                                                                    else {})) from None
+
+
+def _blame_set(exc: ConfigError, settings: list[str], file_alone: Callable[[], Any]) -> ConfigError:
+    """``exc`` re-addressed to the ``--set`` that caused it, when one did.
+
+    A field error lies at or inside a ``--set`` key. A block's own check (a range in
+    ``__post_init__``) names the block: the ``--set`` keys inside it are blamed only when the
+    file loads without them.
+    """
+    given = sorted({item.partition('=')[0] for item in settings})
+    hits = [k for k in given if exc.field == k or exc.field.startswith((f'{k}.', f'{k}['))]
+    if not hits and exc.field:
+        inner = [k for k in given if k.startswith(f'{exc.field}.')]
+        if inner and _loads(file_alone):
+            hits = inner
+    if not hits:
+        return exc
+    return ConfigError(', '.join(f'--set {k}' for k in hits),
+                       '' if hits == [exc.field] else exc.field, exc.problem)
+
+
+def _loads(load: Callable[[], Any]) -> bool:
+    try:
+        load()
+    except ConfigError:
+        return False
+    return True
 
 
 def check_writable(path: Path, force: bool) -> None:

@@ -139,13 +139,15 @@ def _join_timeout(args: argparse.Namespace, timeout: float) -> float:
 
 
 def _autopilot_remaps(args: argparse.Namespace) -> list[str]:
-    """The run's ``--remap autopilot:FROM:=TO`` rules as the recorder's own ``-r`` rules: the
-    bag then holds what the autopilot took (a sonar driver's contacts on its own topic) under
-    the contract's name, which is what a replay into an autopilot plays."""
+    """The run's topic remaps of the autopilot (``--remap autopilot:FROM:=TO``) as the
+    recorder's own ``-r`` rules: the bag then holds what the autopilot took (a sonar driver's
+    contacts on its own topic) under the contract's name, which is what a replay into an
+    autopilot plays. Node-name rules (``__node``, ``__ns``) stay the autopilot's."""
+    from .run import _node_args  # the one parser of NODE:FROM:=TO
+    rules = _node_args(getattr(args, 'remap', []), []).get('autopilot', ())
     out: list[str] = []
-    for item in getattr(args, 'remap', []):
-        node, _, rule = item.partition(':')
-        if node == 'autopilot':
+    for flag, rule in zip(rules[::2], rules[1::2]):
+        if flag == '-r' and not rule.startswith('__'):
             out += ['-r', rule]
     return out
 
@@ -169,10 +171,12 @@ def run_recorder_processes(args: argparse.Namespace, run_dir: Path) -> list[Any]
     from .common import scenario_from_args
     bag = args.record if args.record is not None else run_dir / 'run.mcap'
     if args.record is not None:
+        if Path(bag).is_dir():
+            raise UsageError(f'--record {bag}: is a directory; name the .mcap file to write')
         check_writable(bag, getattr(args, 'force', False))
+    scenario = scenario_from_args(args)
     if Path(bag).exists():  # only with --force (checked above, or the run folder's --force)
         Path(bag).unlink()
-    scenario = scenario_from_args(args)
     lockstep = args.mode == 'lockstep'
     timeout = float(getattr(args, 'timeout', 10.0))
     params = RecorderParams(

@@ -109,7 +109,7 @@ def main(args: argparse.Namespace) -> int:
     played = {k: v for k, v in report.published.items() if v}
     log(f'published {total} messages on {len(played)} topics'
         + (f' in {report.passes} passes' if report.passes > 1 else '')
-        + (f' ({report.resent} steps re-sent while waiting for an answer)' if report.resent else ''))
+        + (f' ({report.resent} re-sends while waiting for answers)' if report.resent else ''))
     if report.interrupted:
         log('interrupted')
         return 130
