@@ -13,8 +13,6 @@ Positions are NED metres (``north`` is the thesis's X); headings in the file are
 """
 from __future__ import annotations
 
-import dataclasses
-
 import math
 from dataclasses import dataclass, field
 from importlib import resources
@@ -163,10 +161,6 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         if not isinstance(block, Mapping):
             raise ConfigError(source, key, f'expected a mapping of overrides, got {type(block).__name__}')
     top = {k: v for k, v in _normalise(data, source).items() if k not in OVERRIDE_BLOCKS}
-    known = sorted({f.name for f in dataclasses.fields(ScenarioFile)} | set(OVERRIDE_BLOCKS))
-    for key in top:
-        if key not in known:
-            raise ConfigError(source, str(key), f'unknown key (expected one of: {", ".join(known)})')
     mode = top.get('mode', 'corrected')
     presets = _modes()
     if mode not in presets:
@@ -174,7 +168,7 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     preset = presets[mode]
     if 'obstacle_layout' in preset and 'obstacle_layout' not in top:
         top['obstacle_layout'] = preset['obstacle_layout']
-    spec = build(ScenarioFile, top, source)
+    spec = build(ScenarioFile, top, source, also=OVERRIDE_BLOCKS)
     _check_legs(spec, source)
     vehicle = _vehicle(spec, blocks['vehicle'], preset.get('vehicle', {}), source, base_dir)
     sonar = build(SonarParams, _layers(default_sonar_data(), preset, blocks, 'sonar'), source, 'sonar')

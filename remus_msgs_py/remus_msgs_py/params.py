@@ -16,7 +16,7 @@ import math
 import types
 import typing
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, Iterable, Mapping, TypeVar
 
 import yaml
 
@@ -70,11 +70,14 @@ def merge(base: Mapping[str, Any], override: Mapping[str, Any]) -> dict[str, Any
     return out
 
 
-def build(cls: type[T], data: Mapping[str, Any], source: str, prefix: str = '') -> T:
+def build(cls: type[T], data: Mapping[str, Any], source: str, prefix: str = '', *,
+          also: Iterable[str] = ()) -> T:
     """Construct dataclass ``cls`` from ``data``, checking every field.
 
     Unknown keys, missing fields without a default, wrong types and non-finite numbers raise
-    :class:`ConfigError` naming ``source`` and the dotted field path under ``prefix``.
+    :class:`ConfigError` naming ``source`` and the dotted field path under ``prefix``. ``also``
+    names keys of the same mapping that the caller handles itself: an unknown key's message
+    lists them too.
     """
     if not isinstance(data, Mapping):
         raise ConfigError(source, prefix, f'expected a mapping, got {_describe(data)}')
@@ -82,7 +85,7 @@ def build(cls: type[T], data: Mapping[str, Any], source: str, prefix: str = '') 
     fields = {f.name: f for f in dataclasses.fields(cls) if f.init}  # type: ignore[arg-type]
     for key in data:
         if key not in fields:
-            known = ', '.join(sorted(fields))
+            known = ', '.join(sorted({*fields, *also}))
             raise ConfigError(source, _join(prefix, str(key)), f'unknown key (expected one of: {known})')
     values: dict[str, Any] = {}
     for name, field in fields.items():
