@@ -122,16 +122,20 @@ def test_a_starved_passive_recorder_reports_the_loss_and_exits_4(tmp_path, domai
     while the stand-in runs at 20x rates and the loss must show, never pass silently."""
     bag = tmp_path / 'starved.mcap'
     rec = recorder(bag, domain)
-    suite = subprocess.Popen([sys.executable, str(FAKE_SUITE), '--steps', '1000', '--rate', '320'],
+    # 3000 steps (about 9 s): even when the recorder's side of discovery matches seconds late
+    # (it then starts at the writers' later samples, which is no loss), the freeze below still
+    # falls while the suite publishes; with 1000 steps a late match once left nothing to lose
+    suite = subprocess.Popen([sys.executable, str(FAKE_SUITE), '--steps', '3000', '--rate', '320'],
                              env=ros_env(domain), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                              text=True)
     wait_until(lambda: bag.exists() and bag.stat().st_size > 30_000, 30, 'recording')
     rec.send_signal(signal.SIGSTOP)
     time.sleep(1.5)
     rec.send_signal(signal.SIGCONT)
-    suite.communicate(timeout=60)
+    suite_out, suite_err = suite.communicate(timeout=60)
     rc, _, err = stop(rec)
-    assert rc == 4, err
+    assert suite.returncode == 0, suite_err
+    assert rc == 4, err + suite_out
     assert 'known lost: gaps in' in err
     assert sum(s['missing'] for s in ledger(bag).values()) > 0
     proc = sim('info', str(bag))
