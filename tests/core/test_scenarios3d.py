@@ -1,6 +1,9 @@
 """The four 3-D scenarios through remus-sim local, the CSV and metrics path, the refusals of the
 planar-only commands, and every bad 3-D input as one line naming the file and the field."""
+import contextlib
+import io
 import json
+import shutil
 import textwrap
 
 import numpy as np
@@ -25,9 +28,23 @@ def test_the_four_3d_scenarios_ship_and_are_the_only_vertical_ones():
     assert vertical == set(SCENARIOS_3D)
 
 
+@pytest.fixture(scope='module')
+def seamount(tmp_path_factory):
+    """One ``local seamount_crossing --json --out run.csv`` (4 s, the slowest 3-D scenario),
+    shared by the tests that read its exit code, summary or CSV: (code, summary, csv path)."""
+    out = tmp_path_factory.mktemp('seamount') / 'run.csv'
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        code = cli_main(['local', 'seamount_crossing', '--json', '--out', str(out)])
+    return code, json.loads(buf.getvalue()), out
+
+
 @pytest.mark.parametrize('name', SCENARIOS_3D)
-def test_a_3d_scenario_completes_through_local_without_collision(name, capsys):
-    code, doc = _json(capsys, ['local', name, '--json'])
+def test_a_3d_scenario_completes_through_local_without_collision(name, capsys, request):
+    if name == 'seamount_crossing':
+        code, doc, _ = request.getfixturevalue('seamount')
+    else:
+        code, doc = _json(capsys, ['local', name, '--json'])
     assert code == 0
     assert doc['completed'] and not doc['collision'] and doc['vertical']
     s = load_scenario(find_scenario(name))
@@ -39,15 +56,15 @@ def test_a_3d_scenario_completes_through_local_without_collision(name, capsys):
         assert doc['min_clearance'] > 0.5
 
 
-def test_seamount_crossing_reports_altitude_pitch_and_depth_error_per_leg(capsys):
-    code, doc = _json(capsys, ['local', 'seamount_crossing', '--json'])
+def test_seamount_crossing_reports_altitude_pitch_and_depth_error_per_leg(capsys, seamount):
+    code, doc, csv = seamount
     assert code == 0
     assert 4.0 < doc['min_altitude'] < 6.0  # the altitude command is 6 m
     assert 5.0 < doc['max_pitch_deg'] < 16.0
     assert doc['max_pitch'] == pytest.approx(np.radians(doc['max_pitch_deg']))
     assert len(doc['depth_error_max']) == 3 and all(e < 2.0 for e in doc['depth_error_max'])
     assert doc['min_depth'] < 12.0  # it climbed over the 16 m top
-    text = cli_main(['local', 'seamount_crossing'])
+    text = cli_main(['metrics', str(csv)])  # the text summary, from the run's CSV
     out = capsys.readouterr().out
     assert text == 0 and 'min altitude:' in out and 'max |pitch|:' in out
     assert 'leg 2: depth error max' in out
@@ -73,10 +90,9 @@ def test_metrics_of_a_3d_csv_equal_local(tmp_path, capsys):
     assert 'max |pitch|' in capsys.readouterr().out
 
 
-def test_a_grid_seabed_scenario_round_trips_through_its_sidecar(tmp_path, capsys):
-    out = tmp_path / 'run.csv'
-    code, local = _json(capsys, ['local', 'seamount_crossing', '--json', '--out', str(out)])
-    side = load_scenario(tmp_path / 'run.scenario.yaml')
+def test_a_grid_seabed_scenario_round_trips_through_its_sidecar(capsys, seamount):
+    _, local, out = seamount
+    side = load_scenario(out.with_name('run.scenario.yaml'))
     assert side.vertical and side.world.seabed is not None
     _, again = _json(capsys, ['metrics', str(out), '--json'])
     assert again['min_altitude'] == local['min_altitude']
@@ -99,10 +115,11 @@ def test_run_and_batch_refuse_a_3d_scenario_with_one_line(command, capsys, tmp_p
     assert not any(tmp_path.iterdir())
 
 
-def test_plot_of_a_3d_run_has_the_depth_profile(tmp_path, capsys):
+def test_plot_of_a_3d_run_has_the_depth_profile(tmp_path, capsys, seamount):
     pytest.importorskip('matplotlib')
     out = tmp_path / 'run.csv'
-    assert cli_main(['local', 'terrain_following', '--out', str(out)]) == 0
+    shutil.copy(seamount[2], out)
+    shutil.copy(seamount[2].with_name('run.scenario.yaml'), tmp_path)
     assert cli_main(['plot', str(out), '--kind', 'profile', '-o', str(tmp_path / 'p.png')]) == 0
     assert cli_main(['plot', str(out)]) == 0
     assert (tmp_path / 'p.png').stat().st_size > 0 and (tmp_path / 'run.png').exists()

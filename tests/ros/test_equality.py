@@ -2,7 +2,9 @@
 give the runner's trajectory bit for bit (and so the same summary).
 
 The two modes of a scenario run at the same time, each pinned to its own CPU, each on a domain
-the run locks itself. Two scenarios take no node path the others do not (see
+the run locks itself. Only :data:`RECORDED` runs with the recorder: sharing its CPU, the recorder
+halves the lockstep's rate (figure_eight: 10.2 s against 5.4 s), and one recorded scenario shows
+that a lockstep participant more changes no bit. Two scenarios take no node path the others do not (see
 :data:`COVERED_BY`), so they are checked not to, instead of being run.
 """
 from __future__ import annotations
@@ -27,6 +29,9 @@ blocks, the same start, its waypoints a prefix of the other's, single points onl
 other's), so the nodes do nothing for it that they do not do for the other."""
 
 
+RECORDED = 'appendix_a'
+"""The scenario run with the recorder (the others run with ``--no-record``)."""
+
 PLANAR = sorted(n for n, path in builtin_scenarios().items() if not load_scenario(path).vertical)
 """The 3-D scenarios (issue 11) are left out: the nodes are planar until their integration, and
 ``remus-sim run`` refuses them (tests/core/test_scenarios3d.py)."""
@@ -39,7 +44,7 @@ def test_lockstep_through_the_nodes_equals_the_in_process_runner(tmp_path, name)
     for cpu, mode in enumerate(modes):
         procs[mode] = subprocess.Popen(
             sim_command('run', name, '--scenario-mode', mode, '--json', '--run-dir', str(tmp_path / mode),
-                        '--cpu', str(cpu)),
+                        '--cpu', str(cpu), *(() if name == RECORDED else ('--no-record',))),
             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=sim_env())
     for mode, p in procs.items():
         out, err = p.communicate(timeout=300)
@@ -55,6 +60,7 @@ def test_lockstep_through_the_nodes_equals_the_in_process_runner(tmp_path, name)
         assert json.loads(out) == json.loads(json.dumps(json_ready(local)))
         assert p.returncode == (0 if log.completed and not summarize(s, log).collision else 1)
         assert_no_orphans(tmp_path / mode)
+        assert (tmp_path / mode / 'run.mcap').exists() == (name == RECORDED)
 
 
 @pytest.mark.parametrize('name, other', sorted(COVERED_BY.items()))

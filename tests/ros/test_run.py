@@ -164,12 +164,12 @@ def test_realtime_mode_completes_paced_by_the_wall_clock(tmp_path):
     run_dir = tmp_path / 'run'
     t0 = time.monotonic()
     proc = run_sim(['run', STRAIGHT, '--json', '--run-dir', str(run_dir), '--mode', 'realtime',
-                    '--rate', '8'], timeout=60)
+                    '--rate', '20'], timeout=60)
     wall = time.monotonic() - t0
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
     assert doc['completed']
-    assert wall >= doc['mission_time'] / 8 * 0.9  # paced: not faster than the rate allows
+    assert wall >= doc['mission_time'] / 20 * 0.9  # paced: not faster than the rate allows
     assert json.loads((run_dir / 'summary.json').read_text())['run']['cpus'] is None  # not pinned
     assert_no_orphans(run_dir)
 
