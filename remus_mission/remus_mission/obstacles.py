@@ -26,6 +26,8 @@ class ObstacleSpec:
 
     ``north``/``east`` [m] is the cluster's south-west corner (its first point); ``width`` and
     ``length`` count points (1 m apart) along north and east; ``spacing`` [m] changes the pitch.
+    ``target_strength`` [dB] is what the realistic sonar's detection sees of each of its points
+    (None: the sonar's default; remus_sonar.realism).
     """
 
     name: str = ''
@@ -35,6 +37,7 @@ class ObstacleSpec:
     length: int = 1
     spacing: float = 1.0
     points: tuple[tuple[float, float], ...] = ()
+    target_strength: float | None = None
 
     def __post_init__(self) -> None:
         has_corner = self.north is not None and self.east is not None

@@ -23,7 +23,7 @@ import numpy.typing as npt
 from remus_autopilot.autopilot import Autopilot, Command, build_autopilot, initial_state, step
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
-from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet
+from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet, ping_real
 
 from .scenario import Scenario
 
@@ -72,7 +72,11 @@ def compile_scenario(s: Scenario) -> Simulation:
                          [(w.north, w.east) for w in s.waypoints],
                          [w.watch_radius for w in s.waypoints])
     reach = min(s.sonar.max_range, ap.avoidance.relevance_range)
-    sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0)
+    if s.sonar.realism.enabled:
+        # the realistic sonar sees its whole range: noise moves returns across any shorter one
+        reach = s.sonar.max_range
+    sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0,
+                              target_strength=s.point_target_strength)
     model = linear_steering(s.vehicle)
     current = Current(s.current.north, s.current.east)
     stepper = make_stepper(s.dynamics.integrator, model, s.dt, substeps=s.dynamics.substeps,
@@ -98,10 +102,14 @@ def run(sim: Simulation) -> RunLog:
     reached: list[tuple[int, float]] = []
     log_state, log_command = states.append, commands.append
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
+    real, seed = sonar.realism.enabled, sim.scenario.seed
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
-            contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
+            if real:  # remus_sonar.realism: every draw keyed on (seed, step i, point)
+                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i)
+            else:
+                contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
         cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
         log_state(x)

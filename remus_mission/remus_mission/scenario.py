@@ -108,6 +108,7 @@ class ScenarioFile:
     vehicle_file: str | None = None
     vertical: bool = False
     sample_spacing: float = 1.0
+    seed: int = 0
 
     def __post_init__(self) -> None:
         if not self.waypoints:
@@ -145,6 +146,9 @@ class Scenario:
     world: World | None = None
     seabed_spec: Mapping[str, Any] | None = None
     sample_spacing: float = 1.0
+    seed: int = 0
+    """The seed of every random draw of the run (the realistic sonar's, remus_sonar.draws):
+    with the step and the draw's purpose it fixes each draw, so two runs with one seed agree."""
 
     @property
     def psi0(self) -> float:
@@ -163,6 +167,14 @@ class Scenario:
         """Obstacle index of each row of :attr:`points`."""
         return np.concatenate([np.full(len(o.points), i, dtype=np.intp)
                                for i, o in enumerate(self.obstacles)] or [np.empty(0, np.intp)])
+
+    @property
+    def point_target_strength(self) -> npt.NDArray[np.float64]:
+        """Each obstacle point's ``target_strength`` [dB] from its obstacle, NaN where the
+        obstacle gives none (the sonar's detection block's default then applies)."""
+        ts = np.array([math.nan if o.target_strength is None else o.target_strength
+                       for o in self.obstacle_specs] or [math.nan])
+        return ts[self.point_owner] if len(self.obstacle_specs) else np.empty(0)
 
 
 def _modes() -> dict[str, Any]:
@@ -217,7 +229,7 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         start=spec.start, waypoints=spec.waypoints, obstacles=obstacles,
         obstacle_specs=spec.obstacles, obstacle_layout=spec.obstacle_layout,
         dt=spec.dt, duration=spec.duration, current=spec.current, vehicle=vehicle, sonar=sonar,
-        autopilot=autopilot, dynamics=dynamics)
+        autopilot=autopilot, dynamics=dynamics, seed=spec.seed)
     if not spec.vertical:
         _refuse_3d_keys(spec, shapes, seabed_data, source)
         return scenario
@@ -401,12 +413,15 @@ def resolved_mapping(s: Scenario) -> dict[str, Any]:
         'start': _planar_keys(to_mapping(s.start), s.vertical, ('depth',)),
         'waypoints': [_planar_keys(to_mapping(w), s.vertical, ('depth', 'altitude', 'speed'))
                       for w in s.waypoints],
-        'obstacles': [to_mapping(o) for o in s.obstacle_specs],
+        'obstacles': [_without(to_mapping(o), {'target_strength': None}) for o in s.obstacle_specs],
         'obstacle_layout': s.obstacle_layout,
         'dt': s.dt, 'duration': s.duration, 'current': to_mapping(s.current),
-        'vehicle': to_mapping(s.vehicle), 'sonar': to_mapping(s.sonar),
+        'vehicle': to_mapping(s.vehicle),
+        'sonar': _without(to_mapping(s.sonar), _IDEAL_SONAR),
         'autopilot': to_mapping(s.autopilot), 'dynamics': to_mapping(s.dynamics),
     }
+    if s.seed:
+        out['seed'] = s.seed
     if s.vertical:
         assert s.world is not None
         first = len(s.obstacle_specs)
@@ -417,6 +432,17 @@ def resolved_mapping(s: Scenario) -> dict[str, Any]:
         if s.seabed_spec is not None:
             out['seabed'] = dict(s.seabed_spec)
     return out
+
+
+_IDEAL_SONAR = {k: v for k, v in to_mapping(SonarParams(1.0, 1.0)).items()
+                if k in ('detection', 'measurement', 'clutter', 'occlusion')}
+"""The realistic sonar's blocks at their defaults (all off): left out of a resolved mapping, so
+a scenario that uses none of them resolves as it did before they existed."""
+
+
+def _without(d: dict[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:
+    """``d`` without the keys whose value is the one in ``defaults``."""
+    return {k: v for k, v in d.items() if k not in defaults or v != defaults[k]}
 
 
 def _planar_keys(d: dict[str, Any], vertical: bool, keys: tuple[str, ...]) -> dict[str, Any]:

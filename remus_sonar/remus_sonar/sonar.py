@@ -22,9 +22,12 @@ import numpy.typing as npt
 from remus_msgs_py.params import build, load_yaml, merge
 
 from .grid import PointGrid
+from .realism import (ClutterParams, DetectionParams, MeasurementParams, OcclusionParams,
+                      RealismParams, sense)
 
 __all__ = ['Contacts', 'NO_QUIET_ZONE', 'QuietZone', 'Sonar', 'Sonar3DParams', 'SonarParams',
-           'default_sonar_data', 'load_sonar', 'ping', 'ping_quiet', 'quantise', 'sonar_from_mapping']
+           'default_sonar_data', 'load_sonar', 'ping', 'ping_quiet', 'ping_real', 'quantise',
+           'sonar_from_mapping']
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -75,6 +78,15 @@ class SonarParams:
     wrap_bearing: bool = True
     ping_period: float = 0.0
     fan3d: Sonar3DParams = Sonar3DParams()
+    detection: DetectionParams = DetectionParams()
+    measurement: MeasurementParams = MeasurementParams()
+    clutter: ClutterParams = ClutterParams()
+    occlusion: OcclusionParams = OcclusionParams()
+
+    @property
+    def realism(self) -> RealismParams:
+        """The realistic-sonar blocks (:mod:`.realism`) together."""
+        return RealismParams(self.detection, self.measurement, self.clutter, self.occlusion)
 
     def __post_init__(self) -> None:
         if self.max_range <= 0.0:
@@ -112,7 +124,8 @@ class Sonar:
     """Sonar settings in SI radians plus the obstacle points it can see.
 
     ``quiet_zones`` False makes :func:`ping_quiet` learn nothing (every ping does the work, as a
-    straight port of Appendix A would; the benchmarks' baseline).
+    straight port of Appendix A would; the benchmarks' baseline). ``realism`` and the per-point
+    ``target_strength`` [dB] (NaN: the detection block's default) serve :func:`ping_real`.
     """
 
     max_range: float
@@ -124,10 +137,14 @@ class Sonar:
     ping_period: float
     grid: PointGrid
     quiet_zones: bool = True
+    realism: RealismParams = RealismParams()
+    target_strength: FloatArray | None = None
 
     @staticmethod
-    def from_params(params: SonarParams, points: FloatArray, cell: float | None = None) -> 'Sonar':
-        """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m]).
+    def from_params(params: SonarParams, points: FloatArray, cell: float | None = None,
+                    target_strength: FloatArray | None = None) -> 'Sonar':
+        """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m]) and optionally
+        each point's ``target_strength`` [dB] (NaN or None: the detection block's default).
 
         The points are indexed in a grid of ``cell`` [m] squares: a quarter of the range the
         pings will ask for works well (default: a quarter of the sonar's range).
@@ -135,9 +152,16 @@ class Sonar:
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
         grid = PointGrid(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
                          cell if cell is not None else params.max_range / 4.0)
+        ts = np.full(len(pts), params.detection.target_strength)
+        if target_strength is not None:
+            given = np.asarray(target_strength, dtype=np.float64).reshape(-1)
+            if given.shape != ts.shape:
+                raise ValueError(f'target_strength: expected one per point ({len(pts)}), got {given.shape[0]}')
+            ts = np.where(np.isnan(given), ts, given)
         return Sonar(params.max_range, math.radians(params.field_of_view_deg) / 2.0,
                      math.radians(params.bearing_resolution_deg), params.range_resolution,
-                     params.apply_field_of_view, params.wrap_bearing, params.ping_period, grid)
+                     params.apply_field_of_view, params.wrap_bearing, params.ping_period, grid,
+                     realism=params.realism, target_strength=ts)
 
     @property
     def points(self) -> FloatArray:
@@ -156,10 +180,32 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
     return ping_quiet(sonar, NO_QUIET_ZONE, north, east, psi, max_range)[0]
 
 
+def ping_real(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: float,
+              seed: int, step: int) -> tuple[Contacts, 'QuietZone']:
+    """The realistic sonar's ping at simulation ``step`` of a run seeded ``seed``: the ideal
+    ping's exact returns over the whole range, through :func:`.realism.sense` (shadows, Pd,
+    noise, clutter), then wrapped and quantised as :func:`ping` does. Clutter returns carry
+    point index -1. Its draws depend on (seed, step, point) only (:mod:`.draws`), so any
+    caller (runner, node) gets the same contacts."""
+    exact, quiet = ping_quiet(sonar, quiet, north, east, psi, exact=True)
+    ts = sonar.target_strength
+    point_ts = ts[exact.point] if ts is not None else np.full(len(exact), sonar.realism.detection.target_strength)
+    rng, brg, point = sense(sonar.realism, seed, step, exact.range, exact.bearing, exact.point,
+                            point_ts, sonar.max_range, sonar.half_fov)
+    if sonar.wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    if sonar.range_resolution > 0.0:
+        rng = quantise(rng, sonar.range_resolution)
+    if sonar.bearing_resolution > 0.0:
+        brg = quantise(brg, sonar.bearing_resolution)
+    return Contacts(rng, brg, point), quiet
+
+
 def ping_quiet(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: float,
-               max_range: float | None = None) -> tuple[Contacts, 'QuietZone']:
+               max_range: float | None = None, *, exact: bool = False) -> tuple[Contacts, 'QuietZone']:
     """:func:`ping`, skipped when ``quiet`` (what an earlier empty ping proved) holds here; returns
     the contacts and the quiet zone for the next ping (the caller keeps it: one per path pinged).
+    ``exact`` leaves ranges and bearings unquantised (:func:`ping_real` quantises after noise).
 
     Bit-identical to :func:`ping` for any ``quiet`` this function returned for the same sonar.
     """
@@ -189,6 +235,8 @@ def ping_quiet(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi:
         keep, brg = keep[in_fan], brg[in_fan]
     idx = near.point[keep]
     rng = np.sqrt(dist2[keep])
+    if exact:
+        return Contacts(rng, brg, idx), quiet
     if sonar.range_resolution > 0.0:
         rng = quantise(rng, sonar.range_resolution)
     if sonar.bearing_resolution > 0.0:

@@ -18,3 +18,27 @@ fan3d:
   beam_bearing_step_deg: 1.0     # [deg] between the beams that meet the seabed
   beam_elevation_step_deg: 1.0   # [deg]
   march_step: 0.5                # [m] a beam's step over a gridded seabed
+# The realistic sonar (remus_sonar.realism, docs/sonar-realism.md): four effects, each off by
+# default (the thesis's sonar is ideal). The values are those of a 900 kHz-class imaging
+# forward-looking sonar; each line names its source or says it is an assumption.
+occlusion:
+  enabled: false
+  beam_width_deg: 1.0        # [deg] horizontal beam width: Teledyne BlueView P900-130 data sheet (1 x 20 deg beams)
+  shadow_gap: 0.5            # [m] a return this much nearer shadows one behind it; assumption (half the 1 m point pitch)
+detection:
+  enabled: false
+  source_level: 210.0        # SL [dB re 1 uPa at 1 m]; assumption, typical of high-frequency imaging sonars
+  absorption: 0.25           # alpha [dB/m] one way at 900 kHz, 10 C, 35 ppt: Francois and Garrison (1982), approximately
+  target_strength: -15.0     # TS [dB] of an obstacle point without its own; assumption (a rock under a metre across)
+  noise_level: 87.0          # NL [dB re 1 uPa]: thermal noise -15 + 20 log10(900 kHz) dB/Hz (Mellen 1952) over a 20 kHz band
+  directivity_index: 33.0    # DI [dB] of a 1 x 20 deg beam: 10 log10(41253 / 20) (Urick 1983, ch. 3)
+  detection_threshold: 10.0  # DT [dB]; assumption (Urick 1983, ch. 12: Pd 0.5 at SE = 0)
+  fluctuation: 5.0           # sigma [dB] of the signal excess; assumption (Rayleigh-like fading)
+  pd_table: []               # [[range m, Pd], ...]: replaces the equation when given
+measurement:
+  enabled: false
+  range_sigma: 0.05          # [m] one sigma; twice the P900-130's 2.5 cm range resolution (assumption)
+  bearing_sigma_deg: 0.5     # [deg] one sigma; half the beam width (assumption)
+clutter:
+  enabled: false
+  rate: 2.0                  # false returns per ping (Poisson), uniform over the fan; assumption

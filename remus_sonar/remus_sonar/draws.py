@@ -1,0 +1,80 @@
+"""Seeded random draws keyed on what they are for, never on the order they are made in.
+
+A realistic sonar draws per ping: whether each obstacle point is detected, its range and bearing
+noise, how many clutter returns there are and where. If those draws came from one generator
+stream, a consumer that asked for fewer points (the runner's shorter reach, the batch core's
+fleet, a node that pinged once more) would shift every later draw, and a lockstep run through
+the nodes could no longer equal ``remus-sim local``. So every draw is a pure function of
+``(seed, step, purpose, index)``: the scenario's seed, the simulation step of the ping, what
+the draw decides (:class:`Purpose`) and which point or clutter return it is for.
+
+The function is a counter-based generator: the four integers are combined into one 64-bit
+counter and passed through SplitMix64's finaliser (Steele, Lea and Flood 2014, "Fast splittable
+pseudorandom number generators", OOPSLA; the mixer of ``java.util.SplittableRandom``), whose
+output passes BigCrush. It is vectorised over ``index``, so a ping's draws are a few numpy
+passes, and the batch core can draw for a whole fleet in the same passes.
+"""
+from __future__ import annotations
+
+import enum
+
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ['Purpose', 'normal', 'uniform', 'uniform_scalar']
+
+FloatArray = npt.NDArray[np.float64]
+
+_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
+_M1 = np.uint64(0xBF58476D1CE4E5B9)
+_M2 = np.uint64(0x94D049BB133111EB)
+_STEP_K = 0xD1B54A32D192ED03  # odd multipliers spreading each key over all 64 bits
+_PURPOSE_K = 0xAEF17502108EF2D9
+_SEED_K = 0xDB4F0B9175AE2165
+_MASK = 0xFFFFFFFFFFFFFFFF
+_TWO_53 = 1.0 / 9007199254740992.0
+
+
+class Purpose(enum.IntEnum):
+    """What a draw decides; each its own stream, so adding one never moves another."""
+
+    DETECT = 1
+    RANGE_NOISE_A = 2
+    RANGE_NOISE_B = 3
+    BEARING_NOISE_A = 4
+    BEARING_NOISE_B = 5
+    CLUTTER_COUNT = 6
+    CLUTTER_RANGE = 7
+    CLUTTER_BEARING = 8
+
+
+def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
+    """SplitMix64's finaliser (wrapping uint64 arithmetic)."""
+    z = (z ^ (z >> np.uint64(30))) * _M1
+    z = (z ^ (z >> np.uint64(27))) * _M2
+    return z ^ (z >> np.uint64(31))
+
+
+def uniform(seed: int, step: int, purpose: Purpose, index: npt.ArrayLike) -> FloatArray:
+    """Uniform draws in [0, 1), one per entry of ``index`` (non-negative integers), each a pure
+    function of ``(seed, step, purpose, index)``: 53 random bits, as numpy's ``random()``."""
+    idx = np.atleast_1d(np.asarray(index, dtype=np.int64)).astype(np.uint64)
+    key = (seed * _SEED_K + step * _STEP_K + int(purpose) * _PURPOSE_K) & _MASK
+    # array arithmetic wraps modulo 2**64 silently (numpy scalars would warn)
+    z = _mix(idx * _GOLDEN + np.uint64(key))
+    out: FloatArray = (z >> np.uint64(11)).astype(np.float64) * _TWO_53
+    return out.reshape(np.shape(index))
+
+
+def uniform_scalar(seed: int, step: int, purpose: Purpose, index: int = 0) -> float:
+    """One :func:`uniform` draw as a float."""
+    return float(uniform(seed, step, purpose, index))
+
+
+def normal(seed: int, step: int, purposes: tuple[Purpose, Purpose], index: npt.ArrayLike) -> FloatArray:
+    """Standard normal draws, one per ``index``: Box-Muller on two :func:`uniform` streams
+    (``purposes``), so each value depends on its own key only."""
+    u1 = uniform(seed, step, purposes[0], index)
+    u2 = uniform(seed, step, purposes[1], index)
+    out: FloatArray = np.sqrt(-2.0 * np.log1p(-u1)) * np.cos(2.0 * np.pi * u2)
+    return out
