@@ -23,6 +23,7 @@ import numpy.typing as npt
 from remus_autopilot.autopilot import Autopilot, Command, build_autopilot, initial_state, step
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
+from remus_sonar.realism import noise_reach
 from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet, ping_real
 
 from .scenario import Scenario
@@ -72,9 +73,8 @@ def compile_scenario(s: Scenario) -> Simulation:
                          [(w.north, w.east) for w in s.waypoints],
                          [w.watch_radius for w in s.waypoints])
     reach = min(s.sonar.max_range, ap.avoidance.relevance_range)
-    if s.sonar.realism.enabled:
-        # the realistic sonar sees its whole range: noise moves returns across any shorter one
-        reach = s.sonar.max_range
+    if s.sonar.realism.enabled:  # noise may bring a return from beyond the reach into it
+        reach = min(s.sonar.max_range, reach + noise_reach(s.sonar.realism, s.sonar.range_resolution))
     sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0,
                               target_strength=s.point_target_strength)
     model = linear_steering(s.vehicle)
@@ -107,7 +107,7 @@ def run(sim: Simulation) -> RunLog:
         t = i * sim.dt
         if t >= next_ping:
             if real:  # remus_sonar.realism: every draw keyed on (seed, step i, point)
-                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i)
+                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
             else:
                 contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period

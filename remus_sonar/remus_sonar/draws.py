@@ -25,9 +25,11 @@ __all__ = ['Purpose', 'normal', 'uniform', 'uniform_scalar']
 
 FloatArray = npt.NDArray[np.float64]
 
-_GOLDEN = np.uint64(0x9E3779B97F4A7C15)
-_M1 = np.uint64(0xBF58476D1CE4E5B9)
-_M2 = np.uint64(0x94D049BB133111EB)
+_GOLDEN_K = 0x9E3779B97F4A7C15
+_M1_K = 0xBF58476D1CE4E5B9
+_M2_K = 0x94D049BB133111EB
+_GOLDEN, _M1, _M2 = np.uint64(_GOLDEN_K), np.uint64(_M1_K), np.uint64(_M2_K)
+_SMALL = 8
 _STEP_K = 0xD1B54A32D192ED03  # odd multipliers spreading each key over all 64 bits
 _PURPOSE_K = 0xAEF17502108EF2D9
 _SEED_K = 0xDB4F0B9175AE2165
@@ -58,17 +60,30 @@ def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
 def uniform(seed: int, step: int, purpose: Purpose, index: npt.ArrayLike) -> FloatArray:
     """Uniform draws in [0, 1), one per entry of ``index`` (non-negative integers), each a pure
     function of ``(seed, step, purpose, index)``: 53 random bits, as numpy's ``random()``."""
-    idx = np.atleast_1d(np.asarray(index, dtype=np.int64)).astype(np.uint64)
     key = (seed * _SEED_K + step * _STEP_K + int(purpose) * _PURPOSE_K) & _MASK
+    arr = np.asarray(index)
+    if arr.size <= _SMALL:  # a ping's few clutter returns: Python ints beat numpy's per-call cost
+        flat = [_mix_int((int(i) * _GOLDEN_K + key) & _MASK) for i in arr.reshape(-1)]
+        return np.array(flat, dtype=np.float64).reshape(arr.shape)
+    idx = arr.astype(np.int64).astype(np.uint64)
     # array arithmetic wraps modulo 2**64 silently (numpy scalars would warn)
     z = _mix(idx * _GOLDEN + np.uint64(key))
     out: FloatArray = (z >> np.uint64(11)).astype(np.float64) * _TWO_53
-    return out.reshape(np.shape(index))
+    return out
 
 
 def uniform_scalar(seed: int, step: int, purpose: Purpose, index: int = 0) -> float:
-    """One :func:`uniform` draw as a float."""
-    return float(uniform(seed, step, purpose, index))
+    """One :func:`uniform` draw as a float (the same value, computed with Python ints)."""
+    key = (seed * _SEED_K + step * _STEP_K + int(purpose) * _PURPOSE_K) & _MASK
+    return _mix_int((index * _GOLDEN_K + key) & _MASK)
+
+
+def _mix_int(z: int) -> float:
+    """:func:`_mix` on one Python int, scaled to [0, 1) as :func:`uniform` does."""
+    z = ((z ^ (z >> 30)) * _M1_K) & _MASK
+    z = ((z ^ (z >> 27)) * _M2_K) & _MASK
+    z ^= z >> 31
+    return (z >> 11) * _TWO_53
 
 
 def normal(seed: int, step: int, purposes: tuple[Purpose, Purpose], index: npt.ArrayLike) -> FloatArray:

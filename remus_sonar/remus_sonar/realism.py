@@ -39,7 +39,7 @@ import numpy.typing as npt
 from .draws import Purpose, normal, uniform, uniform_scalar
 
 __all__ = ['ClutterParams', 'DetectionParams', 'MeasurementParams', 'OcclusionParams',
-           'RealismParams', 'clutter', 'detection_probability', 'occluded', 'sense']
+           'RealismParams', 'clutter', 'detection_probability', 'noise_reach', 'occluded', 'sense']
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -139,6 +139,20 @@ class RealismParams:
                 or self.occlusion.enabled)
 
 
+_NORMAL_BOUND = 8.58
+"""The largest |z| :func:`.draws.normal` can return: sqrt(-2 ln 2**-53) = 8.573 (its uniforms
+are multiples of 2**-53 below 1)."""
+
+
+def noise_reach(params: RealismParams, range_resolution: float) -> float:
+    """How far [m] a return's reported range can lie below its true one: the range noise's
+    largest draw plus a whole range bin. A consumer that ignores returns beyond R loses nothing
+    by pinging to R + this."""
+    m = params.measurement
+    sigma = m.range_sigma if m.enabled else 0.0
+    return _NORMAL_BOUND * sigma + range_resolution
+
+
 def occluded(rng: FloatArray, brg: FloatArray, params: OcclusionParams) -> npt.NDArray[np.bool_]:
     """Which returns lie in the shadow of a nearer one (exact ``rng`` [m], ``brg`` [rad])."""
     n = rng.shape[0]
@@ -210,6 +224,20 @@ def sense(params: RealismParams, seed: int, step: int, rng: FloatArray, brg: Flo
     target strengths ``ts`` [dB]) as the realistic sonar reports it, before quantisation:
     (range, bearing, point), clutter last with point -1. Draws are keyed on each return's
     obstacle point (:mod:`.draws`), so a point's fate does not depend on the others'."""
+    if rng.shape[0]:
+        rng, brg, point = _returns(params, seed, step, rng, brg, point, ts)
+    if params.clutter.enabled:
+        c_rng, c_brg = clutter(seed, step, params.clutter, max_range, half_fov)
+        if c_rng.shape[0]:
+            rng, brg = np.concatenate([rng, c_rng]), np.concatenate([brg, c_brg])
+            point = np.concatenate([point, np.full(c_rng.shape[0], -1, dtype=np.intp)])
+    return rng, brg, point
+
+
+def _returns(params: RealismParams, seed: int, step: int, rng: FloatArray, brg: FloatArray,
+             point: npt.NDArray[np.intp], ts: FloatArray
+             ) -> tuple[FloatArray, FloatArray, npt.NDArray[np.intp]]:
+    """Occlusion, detection and noise of a ping's obstacle returns (:func:`sense`)."""
     keep = np.ones(rng.shape[0], dtype=bool)
     if params.occlusion.enabled:
         keep &= ~occluded(rng, brg, params.occlusion)
@@ -225,8 +253,4 @@ def sense(params: RealismParams, seed: int, step: int, rng: FloatArray, brg: Flo
         if m.bearing_sigma_deg > 0.0:
             brg = brg + math.radians(m.bearing_sigma_deg) * normal(
                 seed, step, (Purpose.BEARING_NOISE_A, Purpose.BEARING_NOISE_B), point)
-    if params.clutter.enabled:
-        c_rng, c_brg = clutter(seed, step, params.clutter, max_range, half_fov)
-        rng, brg = np.concatenate([rng, c_rng]), np.concatenate([brg, c_brg])
-        point = np.concatenate([point, np.full(c_rng.shape[0], -1, dtype=np.intp)])
     return rng, brg, point

@@ -181,13 +181,16 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
 
 
 def ping_real(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: float,
-              seed: int, step: int) -> tuple[Contacts, 'QuietZone']:
+              seed: int, step: int, max_range: float | None = None) -> tuple[Contacts, 'QuietZone']:
     """The realistic sonar's ping at simulation ``step`` of a run seeded ``seed``: the ideal
-    ping's exact returns over the whole range, through :func:`.realism.sense` (shadows, Pd,
-    noise, clutter), then wrapped and quantised as :func:`ping` does. Clutter returns carry
-    point index -1. Its draws depend on (seed, step, point) only (:mod:`.draws`), so any
-    caller (runner, node) gets the same contacts."""
-    exact, quiet = ping_quiet(sonar, quiet, north, east, psi, exact=True)
+    ping's exact returns, through :func:`.realism.sense` (shadows, Pd, noise, clutter), then
+    wrapped and quantised as :func:`ping` does. Clutter returns carry point index -1.
+
+    Every draw depends on (seed, step, point) only (:mod:`.draws`), and a return is shadowed
+    only by nearer ones, so a caller that asks for ``max_range`` [m] gets exactly the returns
+    of the full ping whose true range is within it (clutter always spans the whole fan): the
+    runner asks for the avoidance law's relevance range plus :func:`.realism.noise_reach`."""
+    exact, quiet = ping_quiet(sonar, quiet, north, east, psi, max_range, exact=True)
     ts = sonar.target_strength
     point_ts = ts[exact.point] if ts is not None else np.full(len(exact), sonar.realism.detection.target_strength)
     rng, brg, point = sense(sonar.realism, seed, step, exact.range, exact.bearing, exact.point,

@@ -15,7 +15,7 @@ from remus_mission.cli import main as cli_main
 from remus_mission.runner import compile_scenario, run
 from remus_mission.scenario import find_scenario, load_scenario, resolved_mapping
 from remus_msgs_py.params import ConfigError
-from remus_sonar.draws import Purpose, normal, uniform
+from remus_sonar.draws import Purpose, normal, uniform, uniform_scalar
 from remus_sonar.realism import (ClutterParams, DetectionParams, MeasurementParams, OcclusionParams,
                                  RealismParams, clutter, detection_probability, occluded, sense)
 from remus_sonar.sonar import NO_QUIET_ZONE, Sonar, load_sonar, ping, ping_real
@@ -204,3 +204,11 @@ def test_bad_realism_input_is_refused_naming_the_field(tmp_path, block, field, v
     with pytest.raises(ConfigError) as err:
         load_scenario(path)
     assert f'sonar.{block}' in str(err.value) and why in str(err.value) and 'bad.yaml' in str(err.value)
+
+
+def test_the_python_and_numpy_paths_of_a_draw_give_the_same_bits():
+    for seed, step in ((0, 0), (2**40 + 3, 123456789), (7, 2**31)):
+        big = uniform(seed, step, Purpose.CLUTTER_RANGE, np.arange(100))  # numpy path
+        small = [uniform(seed, step, Purpose.CLUTTER_RANGE, np.arange(i, i + 3)) for i in range(0, 99, 3)]
+        assert np.array_equal(np.concatenate(small), big[:99])
+        assert uniform_scalar(seed, step, Purpose.CLUTTER_RANGE, 42) == big[42]

@@ -1,0 +1,54 @@
+"""In-process speed with the realistic sonar against the ideal one, timed in the same run (issue 12).
+
+    .venv/bin/python bench/bench_realism.py [--repeat 5] [--scenario appendix_a]
+
+Runs the scenario with the ideal sonar (the baseline), with each of the four effects of
+remus_sonar.realism alone at its shipped defaults (clutter at 2 returns per ping), and with all
+four, and prints each one's steps/s and its ratio to the baseline. The issue's goal: every effect
+on keeps at least half the ideal sonar's steps/s. Times are process CPU time, best of
+``--repeat`` rounds, interleaved so every case sees the same machine. Nothing asserts a time.
+"""
+from __future__ import annotations
+
+import argparse
+import time
+
+from remus_mission.runner import compile_scenario, run
+from remus_mission.scenario import find_scenario, load_scenario
+
+EFFECTS = ('occlusion', 'detection', 'measurement', 'clutter')
+
+
+def cases(name: str) -> dict[str, dict[str, object]]:
+    """Each case's sonar overrides: none (ideal), one effect on, every effect on."""
+    out: dict[str, dict[str, object]] = {'ideal': {}}
+    out.update({e: {e: {'enabled': True}} for e in EFFECTS})
+    out['all four'] = {e: {'enabled': True} for e in EFFECTS}
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
+    parser.add_argument('--repeat', type=int, default=5)
+    parser.add_argument('--scenario', default='appendix_a')
+    args = parser.parse_args()
+    sims = {k: compile_scenario(load_scenario(find_scenario(args.scenario), {'sonar': v} if v else None))
+            for k, v in cases(args.scenario).items()}
+    best = {k: float('inf') for k in sims}
+    steps = {}
+    for _ in range(args.repeat):
+        for k, sim in sims.items():
+            t0 = time.process_time()
+            log = run(sim)
+            best[k] = min(best[k], time.process_time() - t0)
+            steps[k] = len(log.data)
+    base = steps['ideal'] / best['ideal']
+    print(f'{args.scenario}, best of {args.repeat} (process CPU time)')
+    print(f"{'sonar':12s} {'steps':>6s} {'steps/s':>9s} {'/ ideal':>8s}")
+    for k in sims:
+        rate = steps[k] / best[k]
+        print(f'{k:12s} {steps[k]:6d} {rate:9.0f} {rate / base:8.2f}')
+
+
+if __name__ == '__main__':
+    main()
