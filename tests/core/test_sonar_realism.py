@@ -212,3 +212,13 @@ def test_the_python_and_numpy_paths_of_a_draw_give_the_same_bits():
         small = [uniform(seed, step, Purpose.CLUTTER_RANGE, np.arange(i, i + 3)) for i in range(0, 99, 3)]
         assert np.array_equal(np.concatenate(small), big[:99])
         assert uniform_scalar(seed, step, Purpose.CLUTTER_RANGE, 42) == big[42]
+
+
+def test_the_runners_shorter_reach_gives_the_full_pings_trajectory():
+    s = load_scenario(find_scenario('appendix_a'), {
+        'sonar': {'detection': {'enabled': True}, 'occlusion': {'enabled': True},
+                  'measurement': {'enabled': True, 'range_sigma': 2.0}, 'clutter': {'enabled': True}}})
+    sim = compile_scenario(s)
+    assert sim.sonar_reach < s.sonar.max_range  # the relevance range plus the noise's reach
+    full = dataclasses.replace(sim, sonar_reach=s.sonar.max_range)
+    assert np.array_equal(run(sim).data, run(full).data)
