@@ -11,7 +11,7 @@ setup(
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
     ],
-    package_data={'remus_msgs_py': ['data/*.xml']},
+    package_data={'remus_msgs_py': ['data/*.xml', 'data/share/tf2_msgs/msg/*']},
     install_requires=['numpy'],
     python_requires='>=3.10',
     zip_safe=True,

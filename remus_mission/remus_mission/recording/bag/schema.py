@@ -13,6 +13,7 @@ then `sys.prefix`/`sys.base_prefix`, then upwards from the installed Python pack
 
 from __future__ import annotations
 
+import hashlib
 import importlib.util
 import json
 import os
@@ -21,9 +22,11 @@ import sys
 from collections.abc import Sequence
 from pathlib import Path
 
+from remus_msgs_py.tf import VENDORED_SHARE
+
 from .errors import BagError
 
-__all__ = ['message_definition', 'type_hash', 'share_dirs']
+__all__ = ['compute_type_hash', 'message_definition', 'type_hash', 'share_dirs']
 
 SEPARATOR = '=' * 80
 """The line rosbag2 puts between the blocks of a concatenated definition."""
@@ -42,8 +45,9 @@ def share_dirs(package: str) -> list[Path]:
     """Candidate `share/` directories that may hold `<package>/msg/`, best first.
 
     Order: each `AMENT_PREFIX_PATH` entry's `share`, `sys.prefix/share`,
-    `sys.base_prefix/share`, then `share` beside the parents of the installed Python
-    package `package` (found without importing it). Duplicates are dropped.
+    `sys.base_prefix/share`, `share` beside the parents of the installed Python package
+    `package` (found without importing it), then the project's own vendored `share/` (last:
+    an installed package always wins). Duplicates are dropped.
     """
     found: list[Path] = []
     for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
@@ -57,6 +61,7 @@ def share_dirs(package: str) -> list[Path]:
     if spec is not None and spec.submodule_search_locations:
         for location in spec.submodule_search_locations:
             found += [parent / 'share' for parent in Path(location).resolve().parents]
+    found.append(VENDORED_SHARE)  # tf2_msgs/TFMessage, which no PyPI wheel ships (remus_msgs_py.tf)
     unique: list[Path] = []
     for path in found:
         if path not in unique:
@@ -152,3 +157,19 @@ def type_hash(type_name: str, *, dirs: Sequence[Path] | None = None) -> str:
                 return value
             raise BagError(f'{path}: hash of {full_name!r} is {value!r}, expected RIHS01_...')
     raise BagError(f'{path}: no type_hashes entry for {full_name!r}')
+
+
+def compute_type_hash(description: dict) -> str:
+    """The REP-2011 ``RIHS01_`` hash of a rosidl type description (the ``type_description_msg``
+    of a ``.json`` file next to a ``.msg``): sha256 of its JSON without default values, the
+    referenced types sorted by name, as rosidl_generator_type_description writes it. Used to
+    make the vendored tf2_msgs description; tested against the installed packages' hashes."""
+    def strip(t: dict) -> dict:
+        return {'type_name': t['type_name'],
+                'fields': [{'name': f['name'], 'type': f['type']} for f in t['fields']]}
+    hashable = {'type_description': strip(description['type_description']),
+                'referenced_type_descriptions': sorted(
+                    (strip(t) for t in description['referenced_type_descriptions']),
+                    key=lambda t: t['type_name'])}
+    text = json.dumps(hashable, ensure_ascii=True, allow_nan=False, separators=(', ', ': '))
+    return 'RIHS01_' + hashlib.sha256(text.encode('utf-8')).hexdigest()

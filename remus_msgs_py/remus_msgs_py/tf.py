@@ -1,0 +1,126 @@
+"""tf for viewers: the transforms of a run as ``tf2_msgs/msg/TFMessage``, written by the project.
+
+Foxglove and RViz place a message in ``map`` only through tf. The suite's frames are ``map`` (ENU),
+``base_link`` (FLU, at the vehicle's CG) and ``sonar`` (FLU, at the CG too: the contract puts
+the sonar there, so ``base_link -> sonar`` is the identity). The pose of ``base_link`` in
+``map`` is the vehicle state's, converted by :mod:`remus_msgs_py.frames`, exactly as the
+Odometry on ``/remus/state`` carries it.
+
+No ``tf2_msgs`` wheel exists for the PyPI ROS 2 distribution, so rclpy cannot publish the type
+here. The recorder writes ``/tf`` (one TFMessage per state) and ``/tf_static`` (once) into every
+bag with these bytes. The type's ``.msg`` file and its REP-2011 type description
+(:data:`VENDORED_SHARE`, made by ``scripts/vendor-tf2-msgs`` from the installed geometry_msgs
+descriptions and checked against them by tests/msgs/test_tf.py) let the bag writer store the
+``ros2msg`` schema and type hash rosbag2 would. Where ``tf2_msgs`` is importable (a full ROS
+install), a node may publish the same bytes live with ``raw=True`` publishers.
+
+No rclpy here.
+"""
+from __future__ import annotations
+
+import struct
+from pathlib import Path
+from typing import NamedTuple, Sequence
+
+from . import frames
+from .cdr import LE_HEADER, CdrError
+
+__all__ = ['TF', 'TF_STATIC', 'TF_TYPE', 'Transform', 'VENDORED_SHARE', 'base_to_sonar',
+           'map_to_base', 'read_tf_message', 'tf_message']
+
+TF = '/tf'
+TF_STATIC = '/tf_static'
+TF_TYPE = 'tf2_msgs/msg/TFMessage'
+"""``/tf``: volatile, reliable, depth 100; ``/tf_static``: transient local, reliable, depth 1
+(tf2's own QoS for the two topics)."""
+VENDORED_SHARE = Path(__file__).resolve().parent / 'data' / 'share'
+"""A ``share/`` folder holding ``tf2_msgs/msg/TFMessage.msg`` and ``.json`` (see the module)."""
+
+_NS = 1_000_000_000
+_STAMP = struct.Struct('<iI')
+_U32 = struct.Struct('<I')
+_7D = struct.Struct('<7d')
+
+
+class Transform(NamedTuple):
+    """One ``geometry_msgs/msg/TransformStamped``: ``child`` in ``parent`` at ``ns``; the
+    translation [m] and the rotation quaternion (x, y, z, w) of the child frame in the parent."""
+
+    ns: int
+    parent: str
+    child: str
+    translation: tuple[float, float, float]
+    rotation: tuple[float, float, float, float]
+
+
+def map_to_base(ns: int, north: float, east: float, psi: float, depth: float = 0.0,
+                theta: float = 0.0) -> Transform:
+    """``map -> base_link`` of a vehicle state (NED [m], heading ``psi`` and pitch ``theta``
+    [rad] as in the cores), in ENU/FLU as the state's Odometry."""
+    x, y = frames.ned_to_enu(north, east)
+    yaw = float(frames.psi_to_enu_yaw(psi))
+    q = (frames.quaternion_from_enu_yaw(yaw) if theta == 0.0 else
+         frames.quaternion_from_enu_yaw_pitch(yaw, float(frames.theta_to_flu_pitch(theta))))
+    return Transform(ns, 'map', 'base_link', (float(x), float(y), float(frames.depth_to_enu_z(depth))),
+                     (q.x, q.y, q.z, q.w))
+
+
+def base_to_sonar(ns: int = 0) -> Transform:
+    """``base_link -> sonar``: the identity (the contract's sonar is at the CG, axes FLU)."""
+    return Transform(ns, 'base_link', 'sonar', (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 1.0))
+
+
+def _string(s: str) -> bytes:
+    raw = s.encode('utf-8') + b'\0'
+    return _U32.pack(len(raw)) + raw
+
+
+def tf_message(transforms: Sequence[Transform]) -> bytes:
+    """The CDR bytes (plain, little-endian, with their encapsulation header) of a TFMessage."""
+    body = bytearray(_U32.pack(len(transforms)))
+    for t in transforms:
+        body += bytes(-len(body) % 4)
+        sec, nanosec = divmod(t.ns, _NS)
+        body += _STAMP.pack(sec, nanosec) + _string(t.parent)
+        body += bytes(-len(body) % 4) + _string(t.child)
+        body += bytes(-len(body) % 8) + _7D.pack(*t.translation, *t.rotation)
+    return LE_HEADER + bytes(body)
+
+
+def read_tf_message(data: bytes) -> list[Transform]:
+    """The transforms of a TFMessage's CDR bytes (little- or big-endian); :class:`CdrError`
+    naming the offset when the bytes are not one."""
+    if len(data) < 8 or data[:2] not in (b'\x00\x01', b'\x00\x00'):
+        raise CdrError(f'{TF_TYPE}: not plain CDR (encapsulation {data[:4]!r})')
+    end = '<' if data[1] == 1 else '>'
+    body, pos = memoryview(data)[4:], 0
+
+    def take(fmt: str, size: int, align: int) -> tuple:
+        nonlocal pos
+        pos += -pos % align
+        if pos + size > len(body):
+            raise CdrError(f'{TF_TYPE}: truncated at byte {pos + 4} (needs {size} more)')
+        out = struct.unpack_from(end + fmt, body, pos)
+        pos += size
+        return out
+
+    def string() -> str:
+        nonlocal pos
+        (n,) = take('I', 4, 4)
+        if n < 1 or pos + n > len(body):
+            raise CdrError(f'{TF_TYPE}: bad string length {n} at byte {pos + 4}')
+        raw = bytes(body[pos:pos + n - 1])
+        pos += n
+        return raw.decode('utf-8', 'replace')
+
+    (count,) = take('I', 4, 4)
+    if count > len(body) // 64:
+        raise CdrError(f'{TF_TYPE}: {count} transforms cannot fit in {len(data)} bytes')
+    out = []
+    for _ in range(count):
+        sec, nanosec = take('iI', 8, 4)
+        parent = string()
+        child = string()
+        v = take('7d', 56, 8)
+        out.append(Transform(sec * _NS + nanosec, parent, child, v[:3], v[3:]))
+    return out
