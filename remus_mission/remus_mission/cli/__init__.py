@@ -13,14 +13,15 @@ from typing import Sequence
 
 from remus_msgs_py.params import ConfigError
 
-from . import bag, batch, compare, info, local, metrics, plot, record, replay, run, scenarios
+from . import (bag, batch, compare, info, local, metrics, plot, record, replay, run, run_batch,
+               scenarios)
 from .errors import UsageError
 
 __all__ = ['SUBCOMMANDS', 'UsageError', 'main']
 
 SUBCOMMANDS = {'local': local, 'scenarios': scenarios, 'run': run, 'metrics': metrics, 'plot': plot,
-               'compare': compare, 'batch': batch, 'record': record, 'replay': replay, 'info': info,
-               'bag': bag}
+               'compare': compare, 'batch': batch, 'run-batch': run_batch, 'record': record,
+               'replay': replay, 'info': info, 'bag': bag}
 """Subcommand name -> its module, in the order ``remus-sim --help`` lists them. Each module's
 top level imports only what its parser needs; the rest is imported by its ``main``."""
 
