@@ -10,30 +10,62 @@ the contacts stamped with it (contacts for a state not seen yet wait in
 a mission, with the newest contacts. A repeated stamp gets the same :class:`Reply`, an older one
 is dropped (:class:`~remus_msgs_py.lockstep.Answered`); a new mission starts over. Every
 ``gate_*`` function returns the new gate and what to publish (None: nothing yet).
+
+A 3-D mission (an :class:`~.autopilot3d.Autopilot3D`) is answered by the same rule with
+:func:`~.autopilot3d.step3d`: the state is a :class:`State3D`, the contacts a
+:class:`Returns3D`, and the reply's debug vector a :class:`~remus_msgs_py.contract.DebugValues3D`
+(whose ``stern_plane`` and ``speed_command`` are the other two commands).
 """
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
-from typing import Literal, NamedTuple
+from typing import Any, Literal, NamedTuple, cast
 
 import numpy as np
 import numpy.typing as npt
 
+from remus_dynamics.diving import DivingState
 from remus_dynamics.model import VehicleState
-from remus_msgs_py.contract import DebugValues
+from remus_msgs_py.contract import DebugValues, DebugValues3D
 from remus_msgs_py.lockstep import Answered, ping_due
 
 from .autopilot import Autopilot, AutopilotState, Command, initial_state, step
+from .autopilot3d import DECISIONS, Autopilot3D, AutopilotState3D, Command3D, initial_state3d, step3d
 
-__all__ = ['Action', 'AnswerGate', 'GatePlan', 'Older', 'Overdue', 'Pending', 'Reply', 'debug_values',
-           'gate_contacts', 'gate_mission', 'gate_state', 'overdue']
+__all__ = ['Action', 'AnswerGate', 'GatePlan', 'NO_RETURNS3D', 'Older', 'Overdue', 'Pending', 'Reply',
+           'Returns3D', 'State3D', 'debug_values', 'debug_values3d', 'gate_contacts', 'gate_mission',
+           'gate_returns3d', 'gate_state', 'overdue']
 
 FloatArray = npt.NDArray[np.float64]
 RangeBearing = tuple[FloatArray, FloatArray]
 """Contacts as the law takes them: range [m] and bearing [rad, + starboard], shape (k,) each."""
 _NONE: RangeBearing = (np.empty(0), np.empty(0))
+
+
+class State3D(NamedTuple):
+    """A 3-D run's state as the autopilot takes it: the planar ``x``, the diving ``xd`` and the
+    ``seabed`` depth [m] under the vehicle (NaN: none known; the altitude is seabed - z)."""
+
+    x: VehicleState
+    xd: DivingState
+    seabed: float
+
+
+class Returns3D(NamedTuple):
+    """A 3-D ping's returns: the obstacle contacts (seabed returns removed) for psi_oa, and every
+    return with its elevation [rad, + up, sonar frame] for z_oa; shape (k,) each."""
+
+    obstacle_range: FloatArray
+    obstacle_bearing: FloatArray
+    range: FloatArray
+    bearing: FloatArray
+    elevation: FloatArray
+
+
+NO_RETURNS3D = Returns3D(*(np.empty(0),) * 5)
+_CODE = {d: float(k) for k, d in enumerate(DECISIONS)}
 
 
 @dataclass(frozen=True)
@@ -51,7 +83,7 @@ class Pending(NamedTuple):
 
     t: float
     ns: int
-    x: VehicleState
+    x: VehicleState | State3D
     since: float
 
 
@@ -59,7 +91,7 @@ class Reply(NamedTuple):
     """What answers the state stamped ``ns``: the rudder command ``debug.rudder`` and the debug vector."""
 
     ns: int
-    debug: DebugValues
+    debug: DebugValues | DebugValues3D
 
 
 class Older(NamedTuple):
@@ -88,24 +120,30 @@ class AnswerGate:
     ``held`` (of the last ping used) and ``latest`` (realtime); ``next_ping`` [s] as in the
     runner; the last state ``answered`` with its :class:`Reply`."""
 
-    ap: Autopilot | None = None
-    state: AutopilotState = initial_state()
+    ap: Autopilot | Autopilot3D | None = None
+    state: AutopilotState | AutopilotState3D = initial_state()
     pending: Pending | None = None
-    early: Mapping[int, RangeBearing] = field(default_factory=dict)
-    held: RangeBearing = _NONE
-    latest: RangeBearing = _NONE
+    early: Mapping[int, Any] = field(default_factory=dict)
+    held: Any = _NONE
+    latest: Any = _NONE
     next_ping: float | None = None
     answered: Answered[Reply] = Answered()
 
 
-def gate_mission(plan: GatePlan, gate: AnswerGate, ap: Autopilot) -> tuple[AnswerGate, Action]:
+def gate_mission(plan: GatePlan, gate: AnswerGate, ap: Autopilot | Autopilot3D
+                 ) -> tuple[AnswerGate, Action]:
     """A new mission: the autopilot starts over at its first waypoint; a waiting state may go."""
+    if isinstance(ap, Autopilot3D):
+        held = gate.held if isinstance(gate.held, Returns3D) else NO_RETURNS3D
+        latest = gate.latest if isinstance(gate.latest, Returns3D) else NO_RETURNS3D
+        return _answer(plan, replace(gate, ap=ap, state=initial_state3d(), held=held, latest=latest))
     return _answer(plan, replace(gate, ap=ap, state=initial_state()))
 
 
-def gate_state(plan: GatePlan, gate: AnswerGate, t: float, ns: int, x: VehicleState,
+def gate_state(plan: GatePlan, gate: AnswerGate, t: float, ns: int, x: VehicleState | State3D,
                now: float) -> tuple[AnswerGate, Action]:
-    """The state ``x`` at ``t`` [s] stamped ``ns`` came at wall time ``now`` [s]."""
+    """The state ``x`` (3-D: a :class:`State3D`) at ``t`` [s] stamped ``ns`` came at wall time
+    ``now`` [s]."""
     kind = gate.answered.stamp(ns)
     if kind == 'repeat':
         return gate, gate.answered.answer
@@ -119,9 +157,19 @@ def gate_state(plan: GatePlan, gate: AnswerGate, t: float, ns: int, x: VehicleSt
 def gate_contacts(plan: GatePlan, gate: AnswerGate, ns: int, rng: FloatArray,
                   brg: FloatArray) -> tuple[AnswerGate, Action]:
     """Contacts stamped ``ns`` (range [m], bearing [rad], shape (k,)) came."""
+    return _contacts(plan, gate, ns, (rng, brg))
+
+
+def gate_returns3d(plan: GatePlan, gate: AnswerGate, ns: int, returns: Returns3D
+                   ) -> tuple[AnswerGate, Action]:
+    """A 3-D ping's returns stamped ``ns`` came."""
+    return _contacts(plan, gate, ns, returns)
+
+
+def _contacts(plan: GatePlan, gate: AnswerGate, ns: int, got: Any) -> tuple[AnswerGate, Action]:
     if not plan.lockstep or ns <= gate.answered.ns:
-        return replace(gate, latest=(rng, brg)), None
-    return _answer(plan, replace(gate, latest=(rng, brg), early={**gate.early, ns: (rng, brg)}))
+        return replace(gate, latest=got), None
+    return _answer(plan, replace(gate, latest=got, early={**gate.early, ns: got}))
 
 
 def overdue(plan: GatePlan, gate: AnswerGate, now: float) -> Overdue | None:
@@ -141,6 +189,40 @@ def debug_values(t: float, cmd: Command, complete: bool, nearest: float) -> Debu
                        nearest_contact=nearest)
 
 
+def debug_values3d(t: float, c3: Command3D, complete: bool, nearest: float, altitude: float | None,
+                   seabed: float) -> DebugValues3D:
+    """The 3-D debug vector of ``c3`` answering the state at ``t`` [s]."""
+    cmd = c3.command
+    return DebugValues3D(t=t, rudder=cmd.rudder, psi_oa=cmd.psi_oa, psi_track=cmd.psi_track,
+                         cte=cmd.cte, heading_error=cmd.heading_error, sigma=cmd.sigma,
+                         waypoint=float(cmd.waypoint), in_window=float(cmd.in_window),
+                         reached=float(cmd.reached), complete=float(complete),
+                         nearest_contact=nearest, stern_plane=c3.stern_plane,
+                         depth_command=c3.depth_command, z_oa=c3.z_oa, sigma_depth=c3.sigma,
+                         decision=_CODE[c3.decision], guarded=float(c3.guarded),
+                         speed_command=c3.speed_command,
+                         altitude=math.nan if altitude is None else altitude, seabed_depth=seabed)
+
+
+def _step(ap: Autopilot | Autopilot3D, p: Pending, state: Any, held: Any) -> tuple[Reply, Any]:
+    """The law on one pending state: :func:`.autopilot.step` or, in 3-D, :func:`step3d` (the
+    altitude as ``remus_mission.runner3d`` reads it: seabed depth - z, None when unknown)."""
+    if isinstance(ap, Autopilot3D):
+        s3 = p.x
+        assert isinstance(s3, State3D)
+        floor = s3.seabed
+        altitude = None if floor != floor else floor - s3.xd.z
+        c3, state = step3d(ap, s3.x, s3.xd, altitude, state, held.obstacle_range,
+                           held.obstacle_bearing, held.range, held.bearing, held.elevation)
+        nearest = float(held.range.min()) if held.range.size else math.inf
+        return Reply(p.ns, debug_values3d(p.t, c3, state.planar.complete, nearest, altitude,
+                                          floor)), state
+    rng, brg = held
+    cmd, state = step(ap, cast(VehicleState, p.x), state, rng, brg)
+    nearest = float(rng.min()) if rng.size else math.inf
+    return Reply(p.ns, debug_values(p.t, cmd, state.complete, nearest)), state
+
+
 def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
     """Answer the pending state once the mission and (lockstep, ping due) its contacts are in."""
     p = gate.pending
@@ -157,10 +239,7 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
         early = {k: v for k, v in early.items() if k > p.ns}
     else:
         held = gate.latest
-    rng, brg = held
-    cmd, state = step(gate.ap, p.x, gate.state, rng, brg)
-    nearest = float(rng.min()) if rng.size else math.inf
-    reply = Reply(p.ns, debug_values(p.t, cmd, state.complete, nearest))
+    reply, state = _step(gate.ap, p, gate.state, held)
     gate = replace(gate, state=state, pending=None, early=early, held=held,
                    next_ping=p.t + plan.ping_period if due else gate.next_ping,
                    answered=Answered(p.ns, reply))

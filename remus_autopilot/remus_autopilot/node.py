@@ -12,13 +12,22 @@ state with a rudder command and the debug vector, both stamped with the state an
 
 Parameters: ``autopilot.*`` (the package's YAML keys, dotted), ``vehicle.*`` (the controller is
 designed on this model), ``watch_radius`` (per-waypoint W_R [m], negative = the default).
+
+With ``vertical:=true`` (a 3-D scenario) it runs :func:`remus_autopilot.autopilot3d.step3d`, as
+``remus_mission.runner3d`` does, on the 3-D state and the 3-D cloud (elevation, seabed flag),
+and answers with the stern plane and the speed command too (``contract.STERN_PLANE``,
+``contract.SPEED_COMMAND``) and the 3-D debug vector. Per waypoint ``waypoint_depth``,
+``waypoint_altitude`` and ``waypoint_speed`` (negative: none, or U_o); ``seabed`` the
+scenario's seabed mapping as JSON (empty: none) for the altimeter (seabed depth - z).
 """
 from __future__ import annotations
 
+import json
 import time
 
 from rclpy.node import Node
 
+from remus_dynamics.diving import DivingState
 from remus_dynamics.model import VehicleState
 from remus_dynamics.params import VehicleParams, default_vehicle_data
 from remus_msgs_py import contract as c
@@ -29,13 +38,18 @@ from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from remus_msgs_py.ros.state_input import StateInput
+from remus_msgs_py.ros.convert3d import contacts3d_from_cdr, speed_command_cdr, stern_plane_cdr
+from remus_sonar.gated3d import seabed_depth_function
+from remus_sonar.world import seabed_from_mapping
+from geometry_msgs.msg import TwistStamped
 from nav_msgs.msg import Path
 from sensor_msgs.msg import JointState, LaserScan, PointCloud2
 from std_msgs.msg import Float64MultiArray
 
 from .autopilot import build_autopilot
-from .gate import (Action, AnswerGate, GatePlan, Older, Overdue, gate_contacts, gate_mission, gate_state,
-                   overdue)
+from .autopilot3d import build_autopilot3d
+from .gate import (Action, AnswerGate, GatePlan, Older, Overdue, Returns3D, State3D, gate_contacts,
+                   gate_mission, gate_returns3d, gate_state, overdue)
 from .params import AutopilotParams, default_autopilot_data
 
 __all__ = ['AutopilotNode', 'main']
@@ -54,10 +68,25 @@ class AutopilotNode(Node):
                              source, 'vehicle')
         opts = declare_mapping(self, {'mode': 'lockstep', 'ping_period': 0.0, 'contacts_input': 'points',
                                       'state_input': 'ned', 'contacts_timeout': 5.0,
-                                      'watch_radius': []}, '')
+                                      'watch_radius': [], 'vertical': False, 'waypoint_depth': [],
+                                      'waypoint_altitude': [], 'waypoint_speed': [], 'seabed': ''}, '')
         for key, allowed in (('mode', ('lockstep', 'realtime')), ('contacts_input', ('points', 'scan'))):
             if opts[key] not in allowed:
                 raise ConfigError(source, key, f'expected one of {allowed}, got {opts[key]!r}')
+        self.vertical = bool(opts['vertical'])
+        if self.vertical:
+            if opts['contacts_input'] != 'points':
+                raise ConfigError(source, 'contacts_input', "a 3-D (vertical) run reads the 3-D cloud "
+                                  f"('points'), got {opts['contacts_input']!r}")
+            self.legs = {k: [None if v < 0.0 else float(v) for v in opts[f'waypoint_{k}']]
+                         for k in ('depth', 'altitude', 'speed')}
+            seabed = None
+            if opts['seabed']:
+                try:
+                    seabed = seabed_from_mapping(json.loads(opts['seabed']), source, 'seabed')
+                except ValueError as exc:
+                    raise ConfigError(source, 'seabed', f'expected a seabed mapping as JSON ({exc})') from None
+            self.seabed_at = seabed_depth_function(seabed)
         self.plan = GatePlan(opts['mode'] == 'lockstep', float(opts['ping_period']),
                              float(opts['contacts_timeout']))
         self.watch_radius = [None if w < 0.0 else float(w) for w in opts['watch_radius']]
@@ -66,23 +95,40 @@ class AutopilotNode(Node):
 
         self.rudder_pub = self.create_publisher(JointState, c.RUDDER.name, topic_profile(c.RUDDER))
         self.debug_pub = self.create_publisher(Float64MultiArray, c.DEBUG.name, topic_profile(c.DEBUG))
+        if self.vertical:  # 3-D only: a planar run has no such topics
+            self.stern_pub = self.create_publisher(JointState, c.STERN_PLANE.name,
+                                                   topic_profile(c.STERN_PLANE))
+            self.speed_pub = self.create_publisher(TwistStamped, c.SPEED_COMMAND.name,
+                                                   topic_profile(c.SPEED_COMMAND))
         self.path_sub = self.create_subscription(Path, c.PATH.name, self.on_path, topic_profile(c.PATH))
-        self.state_input = StateInput(self, opts['state_input'], self.on_state, self.bad, source=source)
-        if opts['contacts_input'] == 'points':
+        self.state_input = StateInput(self, opts['state_input'], self.on_state, self.bad, source=source,
+                                      vertical=self.vertical)
+        if self.vertical:
+            self.contacts_sub = self.create_subscription(PointCloud2, c.POINTS.name, self.on_points3d,
+                                                         topic_profile(c.POINTS), raw=True)
+        elif opts['contacts_input'] == 'points':
             self.contacts_sub = self.create_subscription(PointCloud2, c.POINTS.name, self.on_points,
                                                          topic_profile(c.POINTS), raw=True)
         else:
             self.contacts_sub = self.create_subscription(LaserScan, c.SCAN.name, self.on_scan,
                                                          topic_profile(c.SCAN))
         self.get_logger().info(f"{opts['mode']}, contacts from {self.contacts_sub.topic_name}, "
-                               f"state from {opts['state_input']}, ping period {self.plan.ping_period} s")
+                               f"state from {opts['state_input']}, ping period {self.plan.ping_period} s"
+                               + (', 3-D (vertical)' if self.vertical else ''))
 
     # -- inputs --------------------------------------------------------------------------
 
     def on_path(self, msg: Path) -> None:
         try:
             start, waypoints = waypoints_from_path(msg)
-            ap = build_autopilot(self.params, self.vehicle, start, waypoints, self.radii(len(waypoints)))
+            radii = self.radii(len(waypoints))
+            if self.vertical:
+                legs = self.legs_for(len(waypoints))
+                ap = build_autopilot3d(self.params, self.vehicle, start, waypoints, radii,
+                                       depths=legs['depth'], altitudes=legs['altitude'],
+                                       speeds=legs['speed'])
+            else:
+                ap = build_autopilot(self.params, self.vehicle, start, waypoints, radii)
         except ConvertError as exc:
             self.bad.drop(exc)
             return
@@ -101,8 +147,31 @@ class AutopilotNode(Node):
                                       f'{n} waypoints; using the default W_R')
         return None
 
+    def legs_for(self, n: int) -> dict[str, list[float | None]]:
+        """The per-waypoint depth, altitude and speed for ``n`` waypoints; ValueError (the mission
+        is dropped) when a list does not have ``n`` entries."""
+        for key, values in self.legs.items():
+            if len(values) != n:
+                raise ValueError(f'waypoint_{key} has {len(values)} entries for {n} waypoints')
+        return self.legs
+
     def on_state(self, t: float, ns: int, x: NedState) -> None:
+        if self.vertical:  # the 3-D state: contract.STATE_NED3D_FIELDS after t
+            s3 = State3D(VehicleState(x[0], x[1], x[2], x[3], x[4]),
+                         DivingState(x[7], x[8], x[6], x[5]), self.seabed_at(x[0], x[1]))
+            self.act(gate_state(self.plan, self.gate, t, ns, s3, time.monotonic()))
+            return
         self.act(gate_state(self.plan, self.gate, t, ns, VehicleState(*x), time.monotonic()))
+
+    def on_points3d(self, data: bytes) -> None:
+        try:
+            ns, rng, brg, elev, seabed = contacts3d_from_cdr(data)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
+        obstacle = ~seabed
+        self.act(gate_returns3d(self.plan, self.gate, ns,
+                                Returns3D(rng[obstacle], brg[obstacle], rng, brg, elev)))
 
     def on_points(self, data: bytes) -> None:
         try:
@@ -128,8 +197,12 @@ class AutopilotNode(Node):
         if isinstance(action, Older):
             self.bad.drop(older_state(action.ns, action.answered_ns))
         elif action is not None:
-            self.debug_pub.publish(debug_cdr(action.debug))
-            self.rudder_pub.publish(rudder_cdr(action.ns, action.debug.rudder))
+            d = action.debug
+            self.debug_pub.publish(debug_cdr(d))
+            if self.vertical:
+                self.stern_pub.publish(stern_plane_cdr(action.ns, getattr(d, 'stern_plane')))
+                self.speed_pub.publish(speed_command_cdr(action.ns, getattr(d, 'speed_command')))
+            self.rudder_pub.publish(rudder_cdr(action.ns, d.rudder))
 
     def poll(self) -> None:
         late = overdue(self.plan, self.gate, time.monotonic())

@@ -8,6 +8,12 @@ much simulated time (names and QoS from :mod:`remus_msgs_py.contract`). Two mode
   every name in ``lockstep.participants`` are in (:mod:`remus_msgs_py.lockstep`); deterministic.
 * ``realtime``: one step every ``dt / rate`` wall seconds, zero-order hold on the latest rudder.
 
+With ``vertical:=true`` (a 3-D scenario) it steps the 3-D plant instead
+(:func:`remus_dynamics.plant3d.advance3d` after :func:`~remus_dynamics.plant3d.apply_fins`, as
+``remus_mission.runner3d`` does): the state carries depth, pitch, heave, pitch rate, surge and
+the applied fins (``contract.STATE_NED3D_FIELDS``), and a step waits for the stern-plane and
+speed commands too. ``start.depth`` [m] is the initial depth.
+
 It stops stepping when the mission status says ``complete`` or ``aborted`` or after
 ``duration``, and keeps spinning until it is stopped. A silent participant ends the node with
 exit code 3 and an error naming what is missing. This node does not use ``use_sim_time``: it is
@@ -25,7 +31,10 @@ from rclpy.node import Node
 from remus_msgs_py import contract as c
 from remus_msgs_py.ros.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
                                    rudder_from_cdr, state_ned_cdr, status_from_msg)
-from remus_msgs_py.lockstep import RUDDER_ANSWER, Await, Lagging, clock_due, clock_interval
+from remus_msgs_py.lockstep import (ANSWERS3D, RUDDER_ANSWER, SPEED_ANSWER, STERN_ANSWER, Await,
+                                    Lagging, clock_due, clock_interval)
+from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_command_from_cdr,
+                                         state_ned3d_cdr, stern_plane_from_cdr)
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
 from remus_msgs_py.params import build, to_mapping
 from remus_msgs_py.ros.qos import topic_profile
@@ -34,25 +43,30 @@ from diagnostic_msgs.msg import DiagnosticStatus
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
+from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
 
+from .diving import DivingState
 from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
 from .params import DynamicsParams, VehicleParams, default_vehicle_data
+from .plant3d import Plant3D, advance3d, apply_fins, compile_vehicle3d, initial_plant3d
 
 __all__ = ['DynamicsNode', 'RunParams', 'main']
 
 
 @dataclass(frozen=True)
 class StartParams:
-    """Initial state: NED position [m], heading [deg], sway [m/s], yaw rate [rad/s]."""
+    """Initial state: NED position [m], heading [deg], sway [m/s], yaw rate [rad/s]; depth [m]
+    (3-D runs only)."""
 
     north: float = 0.0
     east: float = 0.0
     psi_deg: float = 0.0
     v: float = 0.0
     r: float = 0.0
+    depth: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -99,6 +113,7 @@ class RunParams:
     publish_clock: bool = True
     clock_period: float = 0.0
     skip_unsubscribed: bool = True
+    vertical: bool = False
 
     def __post_init__(self) -> None:
         if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
@@ -138,6 +153,13 @@ class DynamicsNode(Node):
         s = self.p.start
         self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
         self.memory: Any = None
+        self.vertical = self.p.vertical
+        self.answers = ANSWERS3D if self.vertical else (RUDDER_ANSWER,)
+        self.plant: Plant3D | None = None
+        if self.vertical:
+            self.vehicle3d = compile_vehicle3d(vehicle, self.p.dt, integrator=dyn.integrator,
+                                               substeps=dyn.substeps, current=self.current)
+            self.plant = initial_plant3d(self.vehicle3d, self.x, DivingState(0.0, 0.0, 0.0, s.depth))
         self.step = 0
         ls = self.p.lockstep
         self.lagging_names = frozenset(ls.lagging)
@@ -155,6 +177,12 @@ class DynamicsNode(Node):
         self.ack_sub = self.create_subscription(Header, c.ACK.name, self.on_ack, topic_profile(c.ACK),
                                                 raw=True)
         self.create_subscription(DiagnosticStatus, c.STATUS.name, self.on_status, topic_profile(c.STATUS))
+        if self.vertical:  # 3-D only: a planar run has no such topics
+            self.stern_sub = self.create_subscription(JointState, c.STERN_PLANE.name, self.on_stern,
+                                                      topic_profile(c.STERN_PLANE), raw=True)
+            self.speed_sub = self.create_subscription(TwistStamped, c.SPEED_COMMAND.name,
+                                                      self.on_speed, topic_profile(c.SPEED_COMMAND),
+                                                      raw=True)
 
         now = time.monotonic()
         self.created_at = now
@@ -165,12 +193,14 @@ class DynamicsNode(Node):
         self.last_send = now
         self.delta = 0.0  # realtime: last rudder (zero-order hold)
         self.delta_ns = -1
+        self.held = {STERN_ANSWER: (0.0, -1), SPEED_ANSWER: (vehicle.speed, -1)}  # realtime, 3-D
         self.last_rudder_at = now
         self.next_tick = now
         self.ticked = False
         self.bad = BadMessages(self.get_logger())
         self.get_logger().info(
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
+            + (', 3-D (vertical)' if self.vertical else '')
             + (f', ack participants {sorted(self.participants)}' if self.participants else '')
             + (f', lagging up to {ls.lag} steps: {sorted(self.lagging_names)}' if ls.lagging else '')
             + (f', rate {self.p.rate}x' if self.p.mode == 'realtime' else '')
@@ -192,17 +222,32 @@ class DynamicsNode(Node):
         ns = c.stamp_ns(t)
         if self.p.publish_clock and clock_due(t, self.clock_interval):
             self.clock_pub.publish(clock_cdr(ns))
-        self.ned_pub.publish(state_ned_cdr(t, self.x))
         skip = self.p.skip_unsubscribed
+        if self.plant is not None:
+            x3 = self.state3d(self.plant)
+            self.ned_pub.publish(state_ned3d_cdr(t, x3))
+            if not skip or self.odom_pub.get_subscription_count():
+                self.odom_pub.publish(odometry3d_cdr(ns, x3, self.current))
+            if not skip or self.pose_pub.get_subscription_count():
+                self.pose_pub.publish(pose3d_cdr(ns, x3))
+            self.last_send = time.monotonic()
+            return
+        self.ned_pub.publish(state_ned_cdr(t, self.x))
         if not skip or self.odom_pub.get_subscription_count():
             self.odom_pub.publish(odometry_cdr(ns, self.x, self.model.speed, self.current))
         if not skip or self.pose_pub.get_subscription_count():
             self.pose_pub.publish(pose_cdr(ns, self.x))
         self.last_send = time.monotonic()
 
+    @staticmethod
+    def state3d(plant: Plant3D) -> tuple[float, ...]:
+        """The 3-D state vector after ``t`` (layout ``contract.STATE_NED3D_FIELDS``)."""
+        xd = plant.xd
+        return (*plant.x, xd.z, xd.theta, xd.w, xd.q, plant.u, plant.rudder, plant.stern)
+
     def send_step(self) -> None:
         """Publish state i and start waiting for its answers (lockstep)."""
-        self.awaiting = Await.start(c.stamp_ns(self.t()), self.participants)
+        self.awaiting = Await.start(c.stamp_ns(self.t()), self.participants, self.answers)
         self.publish_state()
         self.sent_at = self.last_send
 
@@ -226,6 +271,32 @@ class DynamicsNode(Node):
             return
         if self.awaiting is not None:
             self.awaiting = self.awaiting.with_rudder(ns, delta)
+            self.advance_if_answered()
+
+    def on_stern(self, data: bytes) -> None:
+        try:
+            ns, delta_s = stern_plane_from_cdr(data)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
+        self.on_answer(STERN_ANSWER, ns, delta_s)
+
+    def on_speed(self, data: bytes) -> None:
+        try:
+            ns, speed = speed_command_from_cdr(data)
+        except ConvertError as exc:
+            self.bad.drop(exc)
+            return
+        self.on_answer(SPEED_ANSWER, ns, speed)
+
+    def on_answer(self, name: str, ns: int, value: float) -> None:
+        """A 3-D command answer (stern plane, speed): held (realtime) or awaited (lockstep)."""
+        if self.p.mode == 'realtime':
+            if ns <= c.stamp_ns(self.t()) and ns >= self.held[name][1]:
+                self.held[name] = (value, ns)
+            return
+        if self.awaiting is not None:
+            self.awaiting = self.awaiting.with_answer(ns, name, value)
             self.advance_if_answered()
 
     def on_ack(self, data: bytes) -> None:
@@ -264,9 +335,20 @@ class DynamicsNode(Node):
             self.held_by_lagging += 1
             return  # their next ack calls this again
         assert aw.delta is not None
-        self.x, self.memory = self.stepper(self.x, self.memory, aw.delta)
+        if self.plant is not None:
+            self.step3d(aw.delta, aw.value(STERN_ANSWER), aw.value(SPEED_ANSWER))
+        else:
+            self.x, self.memory = self.stepper(self.x, self.memory, aw.delta)
         self.step += 1
         self.send_step()
+
+    def step3d(self, rudder: float, stern: float, speed: float) -> None:
+        """The 3-D plant one step on under the commands (the fins move first), as the runner."""
+        assert self.plant is not None
+        v = self.vehicle3d
+        rudder_applied, stern_applied = apply_fins(v, self.plant, rudder, stern)
+        self.plant = advance3d(v, self.plant, rudder_applied, stern_applied, speed)
+        self.x = self.plant.x
 
     def lagging_behind(self) -> list[str]:
         """Lagging participants that must catch up before state ``step + 1`` may go out."""
@@ -326,7 +408,10 @@ class DynamicsNode(Node):
                 self.stopped = True
                 self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')
                 return
-            self.x, self.memory = self.stepper(self.x, self.memory, self.delta)
+            if self.plant is not None:
+                self.step3d(self.delta, self.held[STERN_ANSWER][0], self.held[SPEED_ANSWER][0])
+            else:
+                self.x, self.memory = self.stepper(self.x, self.memory, self.delta)
             self.step += 1
         self.ticked = True
         self.publish_state()
@@ -343,6 +428,10 @@ class DynamicsNode(Node):
             missing.append(f'a subscriber on {self.ned_pub.topic_name} (remus-sonar / remus-autopilot)')
         if self.count_publishers(self.rudder_sub.topic_name) < 1:
             missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
+        if self.vertical:
+            for sub in (self.stern_sub, self.speed_sub):
+                if self.count_publishers(sub.topic_name) < 1:
+                    missing.append(f'a publisher on {sub.topic_name} (remus-autopilot, 3-D)')
         everyone = self.participants | self.lagging_names
         if everyone:  # realtime too: start only once every participant is present
             have = self.count_publishers(self.ack_sub.topic_name)
@@ -356,7 +445,11 @@ class DynamicsNode(Node):
         if RUDDER_ANSWER in aw.pending:
             parts.append(f'no rudder command on {self.rudder_sub.topic_name} (remus-autopilot; it '
                          'waits for the sonar contacts when a ping is due)')
-        acks = sorted(aw.pending - {RUDDER_ANSWER})
+        for name, sub in ((STERN_ANSWER, 'stern_sub'), (SPEED_ANSWER, 'speed_sub')):
+            if name in aw.pending:
+                parts.append(f'no {name.replace("_", " ")} command on '
+                             f'{getattr(self, sub).topic_name} (remus-autopilot)')
+        acks = sorted(aw.pending - set(self.answers))
         if acks:
             parts.append(f'no ack on {self.ack_sub.topic_name} from {", ".join(acks)}')
         behind = self.lagging_behind() if aw.done else []

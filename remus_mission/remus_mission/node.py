@@ -14,6 +14,12 @@ runner's does. With ``run_dir`` set it writes ``trajectory.csv`` (the runner's c
 states and the autopilot debug topic, whose ``rudder`` field is the command; with
 ``require_debug:=false``, for an autopilot without that topic, from the rudder topic),
 ``mission.json`` (outcome) and a ``progress.json`` the launcher shows live.
+
+A 3-D (``vertical``) scenario's trajectory has the 3-D runner's columns
+(:data:`~remus_mission.runner3d.COLUMNS3D`): the state's depth, pitch, heave, pitch rate and
+surge, the 3-D debug vector's commands, and the applied fins, moved from the state's applied
+angles towards the commands by the same law the dynamics applies
+(:func:`~remus_mission.runner3d.table3d_from_messages`, which a bag's reader uses too).
 """
 from __future__ import annotations
 
@@ -33,6 +39,7 @@ from remus_msgs_py.ros.convert import (ConvertError, ack_cdr, debug_from_cdr, ob
                                    rudder_from_cdr, state_from_ned_cdr, status_msg)
 from remus_msgs_py.ros.nodes import BadMessages, node_main
 from remus_msgs_py.params import ConfigError
+from remus_msgs_py.ros.convert3d import state3d_from_ned_cdr
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from diagnostic_msgs.msg import DiagnosticStatus
@@ -43,6 +50,7 @@ from visualization_msgs.msg import MarkerArray
 
 from .results import write_csv
 from .runner import COLUMNS
+from .runner3d import COLUMNS3D, table3d_from_messages
 from .scenario import find_scenario, load_scenario
 
 __all__ = ['MissionNode', 'main', 'write_json_atomic']
@@ -84,6 +92,9 @@ class MissionNode(Node):
         self.track = make_track(start, wps, radii)
         self.guidance = self.s.autopilot.guidance
         self.steps = int(math.floor(self.s.duration / self.s.dt + 1e-9))
+        self.vertical = self.s.vertical
+        self.columns = COLUMNS3D if self.vertical else COLUMNS
+        self.read_state = state3d_from_ned_cdr if self.vertical else state_from_ned_cdr
 
         self.path_pub = self.create_publisher(PathMsg, c.PATH.name, topic_profile(c.PATH))
         self.obstacle_pub = self.create_publisher(MarkerArray, c.OBSTACLES.name, topic_profile(c.OBSTACLES))
@@ -105,6 +116,7 @@ class MissionNode(Node):
                                                    [o.points for o in self.s.obstacles]))
         self.j = 0
         self.rows: dict[int, list[float]] = {}
+        self.states3d: dict[int, tuple[float, ...]] = {}
         self.rudders: dict[int, float] = {}
         self.debugs: dict[int, dict[str, float]] = {}
         self.reached: list[tuple[int, float]] = []
@@ -130,7 +142,7 @@ class MissionNode(Node):
 
     def on_state(self, data: bytes) -> None:
         try:
-            t, x = state_from_ned_cdr(data)
+            t, x = self.read_state(data)
         except ConvertError as exc:
             self.bad.drop(exc)
             return
@@ -147,6 +159,8 @@ class MissionNode(Node):
         j = self.j
         los = line_of_sight(self.track, j, x[0], x[1], self.guidance)
         self.rows[ns] = [t, x[0], x[1], x[2], x[3], x[4], math.nan, 0.0, float(j), math.nan, math.nan, 0.0]
+        if self.vertical:
+            self.states3d[ns] = (t, *x)
         if first:
             self.publish_status('running')
         if waypoint_reached(self.track, j, los, self.guidance.look_ahead):  # Thesis eq. 45
@@ -233,14 +247,24 @@ class MissionNode(Node):
                                       f'(first at t={self.rows[missing[0]][0]} s)')
         if self.run_dir is None:
             return
-        data = np.array([self.rows[k] for k in order], dtype=np.float64).reshape(-1, len(COLUMNS))
-        for i, k in enumerate(order):
-            data[i, _COL['rudder']] = self.rudders.get(k, math.nan)
-            d = self.debugs.get(k)
-            if d is not None:
-                for name in ('psi_oa', 'cte', 'heading_error', 'in_window'):
-                    data[i, _COL[name]] = d[name]
-        write_csv(self.run_dir / 'trajectory.csv', data)
+        if self.vertical:
+            nan3 = [math.nan] * len(c.DEBUG3D_FIELDS)
+            debugs = [self.debugs.get(k) for k in order]
+            data = table3d_from_messages(
+                np.array([self.states3d[k] for k in order], dtype=np.float64).reshape(
+                    -1, len(c.STATE_NED3D_FIELDS)),
+                np.array([nan3 if d is None or len(d) != len(nan3) else [d[n] for n in c.DEBUG3D_FIELDS]
+                          for d in debugs], dtype=np.float64).reshape(-1, len(nan3)),
+                self.s.vehicle.fins, self.s.dt)
+        else:
+            data = np.array([self.rows[k] for k in order], dtype=np.float64).reshape(-1, len(COLUMNS))
+            for i, k in enumerate(order):
+                data[i, _COL['rudder']] = self.rudders.get(k, math.nan)
+                d = self.debugs.get(k)
+                if d is not None:
+                    for name in ('psi_oa', 'cte', 'heading_error', 'in_window'):
+                        data[i, _COL[name]] = d[name]
+        write_csv(self.run_dir / 'trajectory.csv', data, self.columns)
         state, reason = self.outcome or ('aborted', '')
         write_json_atomic(self.run_dir / 'mission.json', {
             'state': state, 'reason': reason, 'completed': state == 'complete',

@@ -2,29 +2,27 @@
 
 Each step, at state (x_i, xd_i, u_i), in the order of docs/depth-control.md:
 
-1. the 3-D sonar pings (when due) at the vehicle's depth and pitch (:func:`remus_sonar.fan3d.ping_3d`;
-   level when the pitch is 0, so a level 3-D run of a planar mission pings as the 2-D runner);
-   the altitude is a perfect altimeter: the seabed depth under the vehicle less its depth;
+1. the 3-D sonar pings (when due) at the vehicle's depth and pitch
+   (:func:`remus_sonar.gated3d.gated_ping`, which skips what cannot return); level when the
+   pitch is 0, so a level 3-D run of a planar mission pings as the 2-D runner; the altitude is a
+   perfect altimeter: the seabed depth under the vehicle less its depth;
 2. the autopilot answers (:func:`remus_autopilot.autopilot3d.step3d`): the planar step on the
    obstacle contacts only (seabed returns removed before psi_oa), then depth command, vertical
    term, over or around, resolve, guard, stern plane, speed command;
-3. the fins (:func:`remus_dynamics.fins.fin_step`) move rudder and stern plane towards the
+3. the fins (:func:`remus_dynamics.plant3d.apply_fins`) move rudder and stern plane towards the
    commands; the applied angles drive the plant;
-4. the steering stepper (as :mod:`.runner`; scheduled on the speed, below), the diving stepper
-   and the surge (feed-forward thrust for the commanded speed, :func:`remus_dynamics.surge.thrust_for_speed`).
+4. the plant (:func:`remus_dynamics.plant3d.advance3d`): the steering and diving steppers
+   scheduled on the surge speed, and the surge under the feed-forward thrust.
 
-Speed schedule: the steering and diving steppers are built for the surge speed rounded to
-``SPEED_STEP`` about U_o, and cached, so a run at U_o uses the planar stepper itself and a speed
-change costs one matrix exponential per 0.01 m/s visited. The horizontal kinematics use that
-speed and ignore cos(theta) (decoupled planes, as Healey and Lienard 1993).
-The Appendix A integrator has no diving twin: with it the diving model steps by explicit Euler.
+Steps 1, 3 and 4 are the pure laws the ``remus-sonar`` and ``remus-dynamics`` nodes call, and 2
+the one ``remus-autopilot`` calls, so a lockstep run through the nodes is this runner's to the bit.
 """
 from __future__ import annotations
 
 import itertools
 import math
-from dataclasses import dataclass, replace
-from typing import Any, Callable, NamedTuple, Sequence
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -32,20 +30,25 @@ import numpy.typing as npt
 from remus_autopilot.autopilot import Command
 from remus_autopilot.autopilot3d import (DECISIONS, Autopilot3D, Command3D, build_autopilot3d,
                                          initial_state3d, step3d)
-from remus_dynamics.diving import DivingState, diving_linear, make_diving_stepper
-from remus_dynamics.fins import fin_step
-from remus_dynamics.integrators import Stepper, make_stepper
-from remus_dynamics.model import Current, VehicleState, linear_steering
-from remus_dynamics.surge import make_surge_stepper, speed_schedule, thrust_for_speed
+from remus_dynamics.diving import DivingState
+from remus_dynamics.integrators import Stepper
+from remus_dynamics.model import Current, VehicleState
+from remus_dynamics.params import FinsParams
+from remus_dynamics.plant3d import (SPEED_STEP, DivingStepper, Vehicle3D, advance3d, apply_fins,
+                                    compile_vehicle3d, fin_angles, initial_plant3d)
 from remus_sonar.fan3d import Contacts3D, Sonar3D, ping_3d
+from remus_sonar.gated3d import (NOT_QUIET, Fan3D, Quiet, compile_fan3d, ping_pitch,
+                                 seabed_depth_function, shallowest_within)
+from remus_sonar.gated3d import gated_ping as gated_ping_at
+from remus_msgs_py.contract import DEBUG3D_FIELDS, STATE_NED3D_FIELDS
 from remus_sonar.sonar import Contacts
-from remus_sonar.world import FlatSeabed, PlaneSeabed, Seabed
 
 from .runner import COLUMNS, RunLog, initial_vehicle_state
 from .scenario import Scenario
 
 __all__ = ['COLUMNS3D', 'EXTRA_COLUMNS', 'NOT_QUIET', 'Quiet', 'SPEED_STEP', 'Simulation3D',
-           'compile_scenario3d', 'gated_ping', 'run3d', 'shallowest_within']
+           'build_autopilot_of', 'compile_scenario3d', 'gated_ping', 'obstacle_contacts', 'run3d',
+           'shallowest_within', 'sonar_reach', 'table3d_from_messages']
 
 EXTRA_COLUMNS = ('z', 'theta', 'w', 'q', 'u', 'altitude', 'seabed_depth', 'depth_command', 'z_oa',
                  'stern_plane', 'stern_plane_applied', 'rudder_applied', 'speed_command',
@@ -57,15 +60,14 @@ the stern plane commanded and applied [rad], the rudder applied [rad] (``rudder`
 command), the speed command [m/s], the decision (0 none, 1 around, 2 over), guarded (1 when the
 minimum-altitude guard cut the command) and the depth surface sigma."""
 COLUMNS3D = COLUMNS + EXTRA_COLUMNS
-SPEED_STEP = 0.01
-"""[m/s] The steppers are scheduled on the surge speed rounded to this step about U_o."""
 
 
 @dataclass(frozen=True)
 class Simulation3D:
     """A 3-D scenario compiled: autopilot, sonar (``open_water`` the same fan without the
-    seabed), ``steering(u)`` / ``diving(u)`` the steppers of u's speed step (built on first use
-    and memoised: each is a pure function of the step, so reruns stay bit-identical)."""
+    seabed; both in ``fan``), the ``vehicle`` compiled for 3-D steps (``steering(u)`` /
+    ``diving(u)`` the steppers of u's speed step, built on first use and memoised: each is a
+    pure function of the step, so reruns stay bit-identical)."""
 
     scenario: Scenario
     autopilot: Autopilot3D
@@ -76,109 +78,59 @@ class Simulation3D:
     steps: int
     current: Current
     steering: Callable[[float], Stepper]
-    diving: Callable[[float], Callable[[DivingState, float], DivingState]]
+    diving: Callable[[float], DivingStepper]
     surge: Callable[[float, float], float]
     scheduled_speed: Callable[[float], float]
+    vehicle: Vehicle3D
+    fan: Fan3D
+
+
+def build_autopilot_of(s: Scenario) -> Autopilot3D:
+    """The 3-D autopilot of ``s`` (what remus-autopilot builds from the Path and its parameters)."""
+    return build_autopilot3d(s.autopilot, s.vehicle, (s.start.north, s.start.east),
+                             [(w.north, w.east) for w in s.waypoints],
+                             [w.watch_radius for w in s.waypoints],
+                             depths=[w.depth for w in s.waypoints],
+                             altitudes=[w.altitude for w in s.waypoints],
+                             speeds=[w.speed for w in s.waypoints])
+
+
+def sonar_reach(s: Scenario, ap: Autopilot3D) -> float:
+    """[m] How far every ping of ``s`` looks: max(planar relevance range, vertical window b),
+    capped by the sonar's range."""
+    vertical_reach = ap.vertical.b if ap.vertical.enabled else 0.0
+    return min(s.sonar.max_range, max(ap.planar.avoidance.relevance_range, vertical_reach))
 
 
 def compile_scenario3d(s: Scenario) -> Simulation3D:
     """Build every core object a 3-D run of ``s`` needs (``s.vertical`` must be true)."""
     if not s.vertical or s.world is None:
         raise ValueError(f'{s.source}: not a 3-D scenario (vertical: true)')
-    p = s.vehicle
-    ap = build_autopilot3d(s.autopilot, p, (s.start.north, s.start.east),
-                           [(w.north, w.east) for w in s.waypoints],
-                           [w.watch_radius for w in s.waypoints],
-                           depths=[w.depth for w in s.waypoints],
-                           altitudes=[w.altitude for w in s.waypoints],
-                           speeds=[w.speed for w in s.waypoints])
-    vertical_reach = ap.vertical.b if ap.vertical.enabled else 0.0
-    reach = min(s.sonar.max_range, max(ap.planar.avoidance.relevance_range, vertical_reach))
-    sonar = Sonar3D.from_params(s.sonar, s.world.points, seabed=s.world.seabed, cell=reach / 4.0)
-    open_water = replace(sonar, seabed=None)
+    ap = build_autopilot_of(s)
+    reach = sonar_reach(s, ap)
+    fan = compile_fan3d(s.sonar, s.world.points, s.world.seabed, reach)
     current = Current(s.current.north, s.current.east)
-    name, sub = s.dynamics.integrator, s.dynamics.substeps
-    diving_name: Any = 'euler' if name == 'appendix' else name
-    steering: dict[int, Stepper] = {}
-    diving: dict[int, Callable[[DivingState, float], DivingState]] = {}
-
-    def key(u: float) -> int:
-        return round((u - p.speed) / SPEED_STEP)
-
-    def scheduled(u: float) -> float:
-        k = key(u)
-        return p.speed if k == 0 else p.speed + k * SPEED_STEP
-
-    def steering_at(u: float) -> Stepper:
-        k = key(u)
-        if k not in steering:
-            steering[k] = make_stepper(name, linear_steering(speed_schedule(p, scheduled(u))),
-                                       s.dt, substeps=sub, current=current)
-        return steering[k]
-
-    def diving_at(u: float) -> Callable[[DivingState, float], DivingState]:
-        k = key(u)
-        if k not in diving:
-            diving[k] = make_diving_stepper(diving_name, diving_linear(speed_schedule(p, scheduled(u))),
-                                            s.dt, substeps=sub)
-        return diving[k]
-
-    return Simulation3D(s, ap, sonar, open_water, reach, s.dt, int(math.floor(s.duration / s.dt + 1e-9)),
-                        current, steering_at, diving_at,
-                        make_surge_stepper('exact', p, s.dt), scheduled)
-
-
-class Quiet(NamedTuple):
-    """What the last ping proved about the obstacles: none lies within ``slack`` [m] plus the
-    reach of the horizontal point (``north``, ``east``) [m]."""
-
-    north: float
-    east: float
-    slack: float
-
-
-NOT_QUIET = Quiet(0.0, 0.0, -1.0)
-
-
-def shallowest_within(seabed: Seabed, north: float, east: float, reach: float) -> float:
-    """A bound [m] on the seabed's shallowest depth within horizontal ``reach`` of (north, east):
-    a flat seabed's depth, a plane's depth there less its steepest rise over the reach, a grid's
-    shallowest value anywhere."""
-    if isinstance(seabed, FlatSeabed):
-        return seabed.depth
-    if isinstance(seabed, PlaneSeabed):
-        return (float(seabed.depth_at(north, east))
-                - math.hypot(seabed.slope_north, seabed.slope_east) * reach)
-    return float(np.min(seabed.depth))
+    v = compile_vehicle3d(s.vehicle, s.dt, integrator=s.dynamics.integrator,
+                          substeps=s.dynamics.substeps, current=current)
+    return Simulation3D(s, ap, fan.sonar, fan.open_water, reach, s.dt,
+                        int(math.floor(s.duration / s.dt + 1e-9)), current, v.steering, v.diving,
+                        v.surge, v.scheduled, v, fan)
 
 
 def gated_ping(sim: Simulation3D, quiet: Quiet, x: VehicleState, xd: DivingState
                ) -> tuple[Contacts3D, Quiet]:
-    """:func:`ping_3d` at the vehicle's pose, skipping what cannot return (the result is the same):
-    obstacle points while the vehicle is inside the last ping's quiet circle (no point within
-    horizontal reach), the seabed while no beam can reach down to it (its shallowest depth
-    within reach deeper than reach sin(aperture down + |pitch|) below the sonar)."""
-    sonar, reach = sim.sonar, sim.sonar_reach
-    if quiet.slack < 0.0 or math.hypot(x.north - quiet.north, x.east - quiet.east) >= quiet.slack:
-        grid = sonar.planar.grid  # a lower bound on the nearest point's horizontal distance:
-        near = grid.near(x.north, x.east, reach)  # the candidates' box, or the block's edge
-        nearest = min(near.box_distance(x.north, x.east),
-                      grid.edge_distance(x.north, x.east, reach))
-        quiet = Quiet(x.north, x.east, nearest - reach) if nearest > reach else NOT_QUIET
-    seabed = sonar.seabed
-    reaches_seabed = seabed is not None and (
-        shallowest_within(seabed, x.north, x.east, reach) - xd.z
-        <= reach * math.sin(min(sonar.down + abs(xd.theta), math.pi / 2)))
-    if quiet.slack >= 0.0 and not reaches_seabed:
-        return _NOTHING, quiet
-    fan = sonar if reaches_seabed else sim.open_water
-    return ping_3d(fan, x.north, x.east, xd.z, x.psi, pitch=_pitch(xd.theta), max_range=reach), quiet
+    """:func:`remus_sonar.gated3d.gated_ping` at the vehicle's pose (the result is
+    :func:`ping_3d`'s)."""
+    return gated_ping_at(sim.fan, quiet, x.north, x.east, xd.z, x.psi, xd.theta)
 
 
-def _pitch(theta: float) -> float | None:
-    """The pitch handed to :func:`ping_3d`: None when level, so a level fan is the 2-D ping's
-    own geometry to the bit (Appendix A's unwrapped bearing included, in thesis mode)."""
-    return None if theta == 0.0 else theta
+def obstacle_contacts(contacts: Contacts3D) -> Contacts:
+    """The obstacle returns of a 3-D ping (seabed returns, which come last, removed), for psi_oa."""
+    if not len(contacts):
+        return _NO_OBSTACLES
+    if contacts.beam[-1] < 0:  # no seabed return: all obstacles
+        return Contacts(contacts.range, contacts.bearing, contacts.point)
+    return contacts.obstacles()
 
 
 _NOTHING = Contacts3D.empty()
@@ -191,86 +143,50 @@ def run3d(sim: Simulation3D, *, gate: bool = True) -> RunLog:
     ``gate=False`` pings every time in full (for the test that :func:`gated_ping` changes nothing).
     """
     s = sim.scenario
-    p = s.vehicle
-    x = initial_vehicle_state(s)
-    xd = DivingState(0.0, 0.0, 0.0, s.start.depth)
-    u = p.speed
-    memory = None
+    v = sim.vehicle
+    plant = initial_plant3d(v, initial_vehicle_state(s), DivingState(0.0, 0.0, 0.0, s.start.depth))
     state = initial_state3d()
     contacts = _NOTHING
     obstacles = _NO_OBSTACLES
     next_ping = 0.0
     quiet = NOT_QUIET
-    rudder_applied = stern_applied = 0.0
-    rudder_fin, stern_fin = p.fins.rudder, p.fins.stern
-    lag_rudder, lag_stern = not rudder_fin.is_identity, not stern_fin.is_identity
-    floor_at = _floor(s.world.seabed if s.world is not None else None)
+    floor_at = seabed_depth_function(s.world.seabed if s.world is not None else None)
     ap, sonar, reach, dt = sim.autopilot, sim.sonar, sim.sonar_reach, sim.dt
-    steering, diving, surge = sim.steering, sim.diving, sim.surge
     states: list[VehicleState] = []
     commands: list[Command3D] = []
     extra: list[tuple[float, ...]] = []
     reached: list[tuple[int, float]] = []
     code = {d: float(k) for k, d in enumerate(DECISIONS)}
-    u_steppers, step_steering, step_diving = u, steering(u), diving(u)
-    surged, u_next = (math.nan, math.nan), u
     nan = math.nan
     for i in range(sim.steps + 1):
         t = i * dt
+        x, xd = plant.x, plant.xd
         floor = floor_at(x.north, x.east)
         altitude = None if floor != floor else floor - xd.z
         if t >= next_ping:
             if gate:
-                contacts, quiet = gated_ping(sim, quiet, x, xd)
+                contacts, quiet = gated_ping_at(sim.fan, quiet, x.north, x.east, xd.z, x.psi, xd.theta)
             else:
-                contacts = ping_3d(sonar, x.north, x.east, xd.z, x.psi, pitch=_pitch(xd.theta),
+                contacts = ping_3d(sonar, x.north, x.east, xd.z, x.psi, pitch=ping_pitch(xd.theta),
                                    max_range=reach)
-            if not len(contacts):
-                obstacles = _NO_OBSTACLES
-            elif contacts.beam[-1] < 0:  # no seabed return (they come last): all obstacles
-                obstacles = Contacts(contacts.range, contacts.bearing, contacts.point)
-            else:
-                obstacles = contacts.obstacles()
+            obstacles = obstacle_contacts(contacts)
             next_ping = t + sonar.planar.ping_period
         c3, state = step3d(ap, x, xd, altitude, state, obstacles.range, obstacles.bearing,
                            contacts.range, contacts.bearing, contacts.elevation)
         cmd = c3.command
         if cmd.reached:
             reached.append((cmd.waypoint, t))
-        rudder_applied = (fin_step(rudder_applied, cmd.rudder, dt, rudder_fin) if lag_rudder
-                          else cmd.rudder)
-        stern_applied = (fin_step(stern_applied, c3.stern_plane, dt, stern_fin) if lag_stern
-                         else c3.stern_plane)
+        rudder_applied, stern_applied = apply_fins(v, plant, cmd.rudder, c3.stern_plane)
         states.append(x)
         commands.append(c3)
-        extra.append((xd.z, xd.theta, xd.w, xd.q, u, nan if altitude is None else altitude, floor,
-                      c3.depth_command, c3.z_oa, c3.stern_plane, stern_applied, rudder_applied,
-                      c3.speed_command, code[c3.decision], float(c3.guarded), c3.sigma))
+        extra.append((xd.z, xd.theta, xd.w, xd.q, plant.u, nan if altitude is None else altitude,
+                      floor, c3.depth_command, c3.z_oa, c3.stern_plane, stern_applied,
+                      rudder_applied, c3.speed_command, code[c3.decision], float(c3.guarded),
+                      c3.sigma))
         if state.planar.complete or i == sim.steps:
             break
-        if u != u_steppers:  # the steppers of the speed step u is on (cached in sim)
-            step_steering, step_diving, u_steppers = steering(u), diving(u), u
-        x, memory = step_steering(x, memory, rudder_applied)
-        xd = step_diving(xd, stern_applied)
-        if (u, c3.speed_command) != surged:  # the same inputs give the same speed: reuse it
-            surged = (u, c3.speed_command)
-            u_next = surge(u, thrust_for_speed(c3.speed_command, p))
-        u = u_next
+        plant = advance3d(v, plant, rudder_applied, stern_applied, c3.speed_command)
     return RunLog(_table(dt, states, commands, extra), state.planar.complete, tuple(reached))
-
-
-def _floor(seabed: Seabed | None) -> Callable[[float, float], float]:
-    """The seabed depth [m] under (north, east) as a scalar function (NaN: none or off the grid)."""
-    if seabed is None:
-        return lambda north, east: math.nan
-    if isinstance(seabed, FlatSeabed):
-        depth = seabed.depth
-        return lambda north, east: depth
-    if isinstance(seabed, PlaneSeabed):
-        d0, sn, se = seabed.depth0, seabed.slope_north, seabed.slope_east
-        return lambda north, east: d0 + sn * north + se * east
-    grid = seabed
-    return lambda north, east: float(grid.depth_at(north, east))
 
 
 _STATE = [VehicleState._fields.index(n) for n in COLUMNS[1:6]]
@@ -292,3 +208,33 @@ def _table(dt: float, states: list[VehicleState], commands: list[Command3D],
 def _floats(rows: Sequence[tuple[Any, ...]], width: int) -> npt.NDArray[np.float64]:
     flat = np.fromiter(itertools.chain.from_iterable(rows), dtype=np.float64, count=len(rows) * width)
     return flat.reshape(len(rows), width)
+
+
+_FROM_STATE = ('t', 'north', 'east', 'psi', 'v', 'r', 'z', 'theta', 'w', 'q', 'u')
+_FROM_DEBUG = ('rudder', 'psi_oa', 'waypoint', 'cte', 'heading_error', 'in_window', 'altitude',
+               'seabed_depth', 'depth_command', 'z_oa', 'stern_plane', 'speed_command', 'decision',
+               'guarded')
+
+
+def table3d_from_messages(states: npt.NDArray[np.float64], debugs: npt.NDArray[np.float64],
+                          fins: FinsParams, dt: float) -> npt.NDArray[np.float64]:
+    """The :data:`COLUMNS3D` log of a run through the nodes, from its 3-D states (rows laid out
+    as ``contract.STATE_NED3D_FIELDS``) and the 3-D debug vectors answering them (rows
+    ``contract.DEBUG3D_FIELDS``; NaN rows where none came), shape (n, 13) and (n, 21): what the
+    mission node writes and a bag reads back. The applied fins are the state's applied angles
+    moved towards the commands by :func:`~remus_dynamics.plant3d.fin_angles` (the dynamics' own
+    law; the last state has no successor to carry them)."""
+    sc = {name: states[:, i] for i, name in enumerate(STATE_NED3D_FIELDS)}
+    dc = {name: debugs[:, i] for i, name in enumerate(DEBUG3D_FIELDS)}
+    table = np.empty((len(states), len(COLUMNS3D)))
+    for i, name in enumerate(COLUMNS3D):
+        if name in _FROM_STATE:
+            table[:, i] = sc[name]
+        elif name in _FROM_DEBUG or name == 'sigma_depth':
+            table[:, i] = dc[name]
+    rudder_at, stern_at = COLUMNS3D.index('rudder_applied'), COLUMNS3D.index('stern_plane_applied')
+    for k in range(len(states)):
+        table[k, rudder_at], table[k, stern_at] = fin_angles(
+            fins, dt, float(sc['rudder_applied'][k]), float(sc['stern_applied'][k]),
+            float(dc['rudder'][k]), float(dc['stern_plane'][k]))
+    return table

@@ -23,7 +23,8 @@ import numpy.typing as npt
 __all__ = [
     'CdrError', 'Field', 'FixedCloud', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
     'header', 'joint_state', 'laser_scan', 'odometry', 'point_cloud', 'pose_stamped',
-    'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud',
+    'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud', 'read_twist_stamped',
+    'twist_stamped',
 ]
 
 LE_HEADER = b'\x00\x01\x00\x00'
@@ -95,6 +96,12 @@ def pose_stamped(ns: int, frame_id: str, pose: Sequence[float]) -> bytes:
     """``geometry_msgs/msg/PoseStamped``; ``pose`` = (px, py, pz, qx, qy, qz, qw)."""
     body = _header_body(ns, frame_id)
     return LE_HEADER + body + _pad(len(body), 8) + _7D.pack(*pose)
+
+
+def twist_stamped(ns: int, frame_id: str, twist: Sequence[float]) -> bytes:
+    """``geometry_msgs/msg/TwistStamped``; ``twist`` = (vx, vy, vz, wx, wy, wz)."""
+    body = _header_body(ns, frame_id)
+    return LE_HEADER + body + _pad(len(body), 8) + _6D.pack(*twist)
 
 
 def odometry(ns: int, frame_id: str, child_frame_id: str, pose: Sequence[float],
@@ -293,6 +300,13 @@ def read_joint_state(data: bytes) -> JointStateView:
     ns, frame = r.stamp(), r.string()
     names = [r.string() for _ in range(r.u32())]
     return JointStateView(ns, frame, names, r.doubles(), r.doubles(), r.doubles())
+
+
+def read_twist_stamped(data: bytes) -> tuple[int, str, tuple[float, ...]]:
+    """``(stamp ns, frame_id, (vx, vy, vz, wx, wy, wz))`` of a ``geometry_msgs/msg/TwistStamped``."""
+    r = _Reader(data, 'geometry_msgs/msg/TwistStamped')
+    ns, frame = r.stamp(), r.string()
+    return ns, frame, r.take('6d', 48, 8)
 
 
 class PointCloudView(NamedTuple):

@@ -15,16 +15,18 @@ from dataclasses import dataclass
 from typing import Literal, NamedTuple
 
 __all__ = [
-    'ACK', 'CLOCK', 'DEBUG', 'DEBUG_FIELDS', 'DebugValues', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR',
-    'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN',
-    'STATE', 'STATE_NED', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'TOPICS', 'Topic',
-    'MISSION_STATES', 'stamp_ns', 'topic_by_name',
+    'ACK', 'CLOCK', 'DEBUG', 'DEBUG3D_FIELDS', 'DEBUG_FIELDS', 'DebugValues', 'DebugValues3D',
+    'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
+    'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
+    'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
+    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
 ]
 
 FRAME_MAP = 'map'
 FRAME_BASE = 'base_link'
 FRAME_SONAR = 'sonar'
 RUDDER_JOINT = 'rudder'
+STERN_PLANE_JOINT = 'stern_plane'
 
 
 @dataclass(frozen=True)
@@ -71,6 +73,13 @@ STATE_NED_FIELDS = ('t', 'north', 'east', 'psi', 'v', 'r')
 """Layout of :data:`STATE_NED` ``data``: t [s], north, east [m], psi [rad, unwrapped, from north
 towards east], v [m/s, + starboard], r [rad/s, + starboard turn]. The model's doubles, unchanged."""
 
+STATE_NED3D_FIELDS = STATE_NED_FIELDS + ('z', 'theta', 'w', 'q', 'u', 'rudder_applied', 'stern_applied')
+"""Layout of :data:`STATE_NED` ``data`` in a 3-D (``vertical``) run: the planar fields, then
+depth z [m, + down], pitch theta [rad, + nose up], heave w [m/s, + down], pitch rate q [rad/s,
++ nose up], surge u [m/s], and the fin angles applied over the step that led to this state
+[rad] (the fins' own state: 0 at the first state; rudder thesis sign, stern plane Prestero's:
++ trailing edge down, pitching the nose down). The model's doubles, unchanged."""
+
 class DebugValues(NamedTuple):
     """One :data:`DEBUG` ``data`` vector by name, in its order (NED/thesis signs, radians, metres):
     ``waypoint`` the 0-based waypoint the command steered for, ``in_window`` contacts averaged
@@ -92,9 +101,42 @@ class DebugValues(NamedTuple):
     nearest_contact: float
 
 
+class DebugValues3D(NamedTuple):
+    """One :data:`DEBUG` ``data`` vector of a 3-D run: :class:`DebugValues`'s fields first, in
+    their order (a planar reader of the first twelve keeps working), then the vertical plane's:
+    ``stern_plane`` [rad] commanded, ``depth_command`` [m] (guarded, z_oa included), ``z_oa``
+    [m], ``sigma_depth`` the depth surface, ``decision`` (0 none, 1 around, 2 over), ``guarded``
+    1.0 when the minimum-altitude guard cut the command, ``speed_command`` [m/s], ``altitude``
+    [m] above the seabed and ``seabed_depth`` [m] under the vehicle (both NaN: unknown)."""
+
+    t: float
+    rudder: float
+    psi_oa: float
+    psi_track: float
+    cte: float
+    heading_error: float
+    sigma: float
+    waypoint: float
+    in_window: float
+    reached: float
+    complete: float
+    nearest_contact: float
+    stern_plane: float
+    depth_command: float
+    z_oa: float
+    sigma_depth: float
+    decision: float
+    guarded: float
+    speed_command: float
+    altitude: float
+    seabed_depth: float
+
+
 DEBUG_FIELDS: tuple[str, ...] = DebugValues._fields
 """Layout of :data:`DEBUG` ``data``: the fields of :class:`DebugValues`, in order (written once,
 there; ``docs/contract.md`` lists them and a test holds the two together)."""
+DEBUG3D_FIELDS: tuple[str, ...] = DebugValues3D._fields
+"""Layout of :data:`DEBUG` ``data`` in a 3-D run (:class:`DebugValues3D`)."""
 
 POINT_FIELDS = (('range', 'float64'), ('bearing', 'float64'),
                 ('x', 'float32'), ('y', 'float32'), ('z', 'float32'))
@@ -102,6 +144,13 @@ POINT_FIELDS = (('range', 'float64'), ('bearing', 'float64'),
 axis, positive to port] as float64 (exact, what an autopilot should use); ``x``, ``y``, ``z`` [m]
 in the sonar frame as float32 for viewers. Points are in the sonar's return order (remus-sonar:
 obstacle-point order)."""
+
+POINT_FIELDS_3D = (('range', 'float64'), ('bearing', 'float64'), ('elevation', 'float64'),
+                   ('x', 'float32'), ('y', 'float32'), ('z', 'float32'), ('seabed', 'uint8'))
+"""PointCloud2 fields of a 3-D ping (a ``vertical`` run): as :data:`POINT_FIELDS`, plus
+``elevation`` [rad, float64, positive up, in the sonar frame, which pitches with the vehicle]
+and ``seabed`` (uint8, 1 for a seabed return, 0 for an obstacle point). Obstacle points first
+(point order), then the seabed (beam order); x, y, z in the (pitched) sonar frame."""
 
 MISSION_STATES = ('waiting', 'running', 'complete', 'aborted')
 STATUS_KEYS = ('state', 'waypoint', 'waypoints', 't', 'reason')
@@ -148,17 +197,31 @@ ACK = Topic('/remus/lockstep/ack', 'std_msgs/msg/Header', STREAM, '', 'lockstep 
             'dynamics publishes state i+1 only after every name in its lockstep.participants '
             'parameter has acknowledged state i.')
 
+STERN_PLANE = Topic('/remus/stern_plane', 'sensor_msgs/msg/JointState', STREAM, FRAME_BASE,
+                    'remus-autopilot',
+                    "Stern-plane command (3-D runs only): name ['stern_plane'], position [delta_s] "
+                    "[rad], Prestero's sign: positive is trailing edge down, which pitches the nose "
+                    'down. Stamp = the state it answers.')
+SPEED_COMMAND = Topic('/remus/speed_command', 'geometry_msgs/msg/TwistStamped', STREAM, FRAME_BASE,
+                      'remus-autopilot',
+                      'Commanded surge speed through the water (3-D runs only): twist.linear.x '
+                      '[m/s] in base_link, every other field 0; the dynamics turns it into '
+                      'propeller thrust (feed-forward). Stamp = the state it answers.')
+
 TOPICS: tuple[Topic, ...] = (CLOCK, STATE, STATE_NED, POSE, PATH, OBSTACLES, STATUS, POINTS, SCAN,
                              RUDDER, DEBUG, ACK)
-"""Every contract topic (what a recorder records)."""
+"""Every contract topic of a planar run (what a recorder records)."""
+TOPICS3D: tuple[Topic, ...] = (STERN_PLANE, SPEED_COMMAND)
+"""The topics only a 3-D (``vertical``) run adds to :data:`TOPICS`; a planar run has none of them."""
 
 
 def topic_by_name(name: str) -> Topic:
     """The contract entry for ``name``; raises KeyError naming the known topics."""
-    for topic in TOPICS:
+    for topic in TOPICS + TOPICS3D:
         if topic.name == name:
             return topic
-    raise KeyError(f'{name!r} is not a contract topic (known: {", ".join(t.name for t in TOPICS)})')
+    known = ', '.join(t.name for t in TOPICS + TOPICS3D)
+    raise KeyError(f'{name!r} is not a contract topic (known: {known})')
 
 
 def stamp_ns(t: float) -> int:

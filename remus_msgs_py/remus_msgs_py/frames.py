@@ -21,8 +21,10 @@ import numpy.typing as npt
 
 __all__ = [
     'Quaternion', 'bearing_flu_to_frd', 'bearing_frd_to_flu', 'body_flu_to_frd', 'body_frd_to_flu',
-    'enu_to_ned', 'enu_yaw_to_psi', 'ned_to_enu', 'psi_to_enu_yaw', 'quaternion_from_enu_yaw',
-    'enu_yaw_from_quaternion', 'wrap_angle', 'wrap_to_pi',
+    'depth_to_enu_z', 'enu_to_ned', 'enu_yaw_to_psi', 'enu_z_to_depth', 'flu_pitch_from_quaternion',
+    'flu_pitch_to_theta', 'ned_to_enu', 'psi_to_enu_yaw', 'quaternion_from_enu_yaw',
+    'quaternion_from_enu_yaw_pitch', 'enu_yaw_from_quaternion', 'theta_to_flu_pitch',
+    'vertical_frd_to_flu', 'wrap_angle', 'wrap_to_pi',
 ]
 
 ArrayOrFloat = float | npt.NDArray[np.float64]
@@ -95,6 +97,49 @@ def quaternion_from_enu_yaw(yaw: float) -> Quaternion:
 def enu_yaw_from_quaternion(x: float, y: float, z: float, w: float) -> float:
     """ENU yaw [rad] of a quaternion; pitch and roll are ignored (assumed zero)."""
     return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def depth_to_enu_z(z: ArrayOrFloat) -> ArrayOrFloat:
+    """NED depth ``z`` [m, + down] to the ENU/FLU height [m, + up]: exact, its own inverse."""
+    return -z
+
+
+def enu_z_to_depth(z: ArrayOrFloat) -> ArrayOrFloat:
+    """ENU height [m, + up] back to NED depth [m, + down]."""
+    return -z
+
+
+def theta_to_flu_pitch(theta: ArrayOrFloat) -> ArrayOrFloat:
+    """NED/FRD pitch ``theta`` [rad, + nose up, about the starboard axis] to the REP-103 pitch:
+    the rotation about FLU y (port), which is + nose **down**; so the sign flips (exact)."""
+    return -theta
+
+
+def flu_pitch_to_theta(pitch: ArrayOrFloat) -> ArrayOrFloat:
+    """REP-103 pitch [rad, about FLU y, + nose down] back to theta [rad, + nose up]."""
+    return -pitch
+
+
+def vertical_frd_to_flu(w: ArrayOrFloat, q: ArrayOrFloat) -> tuple[ArrayOrFloat, ArrayOrFloat]:
+    """FRD heave ``w`` [m/s, + down] and pitch rate ``q`` [rad/s, + nose up] to FLU
+    ``(linear.z, angular.y)``: both flip sign (z up; y to port). Its own inverse."""
+    return -w, -q
+
+
+def quaternion_from_enu_yaw_pitch(yaw: float, pitch: float) -> Quaternion:
+    """Rotation about ENU z by ``yaw`` [rad], then about the turned body y by the REP-103
+    ``pitch`` [rad, + nose down] (:func:`theta_to_flu_pitch`): q = q_z(yaw) q_y(pitch). With
+    ``pitch`` 0 it is :func:`quaternion_from_enu_yaw` to the bit."""
+    if pitch == 0.0:
+        return quaternion_from_enu_yaw(yaw)
+    sz, cz = math.sin(0.5 * yaw), math.cos(0.5 * yaw)
+    sy, cy = math.sin(0.5 * pitch), math.cos(0.5 * pitch)
+    return Quaternion(-sz * sy, cz * sy, sz * cy, cz * cy)
+
+
+def flu_pitch_from_quaternion(x: float, y: float, z: float, w: float) -> float:
+    """The REP-103 pitch [rad, + nose down] of a unit quaternion (yaw-pitch-roll order)."""
+    return math.asin(max(-1.0, min(1.0, 2.0 * (w * y - z * x))))
 
 
 def wrap_to_pi(angle: ArrayOrFloat) -> ArrayOrFloat:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 from typing import Generic, Literal, NamedTuple, TypeVar
 
 __all__ = ['Answered', 'Await', 'Lagging', 'StampKind', 'clock_due', 'clock_interval', 'ping_due',
-           'RUDDER_ANSWER']
+           'ANSWERS3D', 'RUDDER_ANSWER', 'SPEED_ANSWER', 'STERN_ANSWER']
 
 A = TypeVar('A')
 
@@ -27,31 +27,49 @@ bag played again from its start; :func:`remus_msgs_py.ros.nodes.older_state` say
 
 RUDDER_ANSWER = 'rudder'
 """The name of the autopilot's answer in :attr:`Await.pending`."""
+STERN_ANSWER = 'stern_plane'
+SPEED_ANSWER = 'speed_command'
+ANSWERS3D = (RUDDER_ANSWER, STERN_ANSWER, SPEED_ANSWER)
+"""The autopilot's answers a 3-D (``vertical``) run's dynamics waits for: rudder, stern plane
+(:data:`~remus_msgs_py.contract.STERN_PLANE`) and speed (:data:`~remus_msgs_py.contract.SPEED_COMMAND`)."""
 
 
 class Await(NamedTuple):
-    """What the dynamics still waits for at the state stamped ``ns``."""
+    """What the dynamics still waits for at the state stamped ``ns``; ``delta`` the rudder and
+    ``values`` every command answer in so far, by name."""
 
     ns: int
     pending: frozenset[str]
     delta: float | None = None
+    values: tuple[tuple[str, float], ...] = ()
 
     @staticmethod
-    def start(ns: int, participants: frozenset[str]) -> 'Await':
-        """Waiting for the rudder and an ack from every participant."""
-        return Await(ns, participants | {RUDDER_ANSWER}, None)
+    def start(ns: int, participants: frozenset[str],
+              answers: tuple[str, ...] = (RUDDER_ANSWER,)) -> 'Await':
+        """Waiting for the command ``answers`` (the rudder; in 3-D :data:`ANSWERS3D`) and an ack
+        from every participant."""
+        return Await(ns, participants | frozenset(answers), None)
 
     def with_rudder(self, ns: int, delta: float) -> 'Await':
         """The rudder answering ``ns`` arrived (ignored for another stamp or a repeat)."""
-        if ns != self.ns or RUDDER_ANSWER not in self.pending:
+        return self.with_answer(ns, RUDDER_ANSWER, delta)
+
+    def with_answer(self, ns: int, name: str, value: float) -> 'Await':
+        """The command answer ``name`` for ``ns`` arrived (ignored for another stamp or a repeat)."""
+        if ns != self.ns or name not in self.pending:
             return self
-        return Await(self.ns, self.pending - {RUDDER_ANSWER}, delta)
+        return Await(self.ns, self.pending - {name}, value if name == RUDDER_ANSWER else self.delta,
+                     self.values + ((name, value),))
+
+    def value(self, name: str) -> float:
+        """The command answer ``name`` (KeyError before it came)."""
+        return dict(self.values)[name]
 
     def with_ack(self, ns: int, name: str) -> 'Await':
         """Participant ``name`` acknowledged ``ns`` (ignored for another stamp)."""
         if ns != self.ns or name not in self.pending:
             return self
-        return Await(self.ns, self.pending - {name}, self.delta)
+        return Await(self.ns, self.pending - {name}, self.delta, self.values)
 
     @property
     def done(self) -> bool:

@@ -5,9 +5,16 @@ detected points as PointCloud2 and the LaserScan view, both stamped with the sta
 the ``sonar`` frame. Obstacles are the parameters ``obstacles.north`` / ``obstacles.east``
 (double arrays, NED [m], all clusters' points in scenario order). A repeated state stamp (the
 lockstep resend) gets the cached answer again.
+
+With ``vertical:=true`` (a 3-D scenario) it pings the 3-D fan at the vehicle's depth and pitch
+(:func:`remus_sonar.gated3d.gated_ping`, as ``remus_mission.runner3d`` does) over the points
+``obstacles.north|east|depth`` and the seabed ``seabed`` (the scenario's seabed mapping as JSON,
+a grid's file absolute; empty: open water), every ping cut to ``reach`` [m]; the cloud then has
+``contract.POINT_FIELDS_3D`` (elevation, seabed flag).
 """
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -17,13 +24,16 @@ from remus_msgs_py import contract as c
 from remus_msgs_py.lockstep import Answered, ping_due
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.ros.convert import NedState, laserscan_cdr, pointcloud_cdr
+from remus_msgs_py.ros.convert3d import pointcloud3d_cdr
 from remus_msgs_py.ros.nodes import BadMessages, node_main, older_state
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from remus_msgs_py.ros.state_input import StateInput
 from sensor_msgs.msg import LaserScan, PointCloud2
 
+from .gated3d import NOT_QUIET, Fan3D, compile_fan3d, gated_ping
 from .sonar import NO_QUIET_ZONE, Sonar, SonarParams, default_sonar_data, ping_quiet
+from .world import seabed_from_mapping
 
 __all__ = ['SonarNode', 'main']
 
@@ -38,17 +48,24 @@ class SonarNode(Node):
         super().__init__('remus_sonar')
         source = f'ROS parameters of {self.get_fully_qualified_name()}'
         params = build(SonarParams, declare_mapping(self, default_sonar_data(), 'sonar'), source, 'sonar')
-        obs = declare_mapping(self, {'north': [], 'east': []}, 'obstacles')
+        obs = declare_mapping(self, {'north': [], 'east': [], 'depth': []}, 'obstacles')
         north = np.asarray(obs['north'], dtype=np.float64)
         east = np.asarray(obs['east'], dtype=np.float64)
         if north.shape != east.shape:
             raise ConfigError(source, 'obstacles', f'north and east need the same length, got '
                               f'{north.size} and {east.size}')
         opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0,
-                                      'skip_unsubscribed': True}, '')
+                                      'skip_unsubscribed': True, 'vertical': False, 'seabed': '',
+                                      'reach': 0.0}, '')
         self.skip_unsubscribed = bool(opts['skip_unsubscribed'])
         self.increment = math.radians(float(opts['scan_increment_deg']))
-        self.sonar = Sonar.from_params(params, np.column_stack([north, east]))
+        self.fan: Fan3D | None = None
+        if opts['vertical']:
+            self.fan = self.compile_fan(params, north, east, obs['depth'], opts, source)
+            self.sonar = self.fan.sonar.planar
+        else:
+            self.sonar = Sonar.from_params(params, np.column_stack([north, east]))
+        self.quiet3d = NOT_QUIET
         self.half_fov = self.sonar.half_fov if params.apply_field_of_view else None
         self.quiet = NO_QUIET_ZONE            # what the last empty ping proved (sonar.QuietZone)
         self.next_ping: float | None = None
@@ -56,10 +73,33 @@ class SonarNode(Node):
         self.bad = BadMessages(self.get_logger())
         self.points_pub = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
         self.scan_pub = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
-        self.state_input = StateInput(self, opts['state_input'], self.answer, self.bad, source=source)
+        self.state_input = StateInput(self, opts['state_input'], self.answer, self.bad, source=source,
+                                      vertical=self.fan is not None)
         self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '
                                f'field of view {params.field_of_view_deg} deg, ping period '
-                               f"{params.ping_period} s, state from {opts['state_input']}")
+                               f"{params.ping_period} s, state from {opts['state_input']}"
+                               + (f", 3-D fan to {self.fan.reach:g} m"
+                                  + ('' if self.fan.sonar.seabed is None else ' with a seabed')
+                                  if self.fan is not None else ''))
+
+    @staticmethod
+    def compile_fan(params: SonarParams, north: np.ndarray, east: np.ndarray, depth: list[float],
+                    opts: dict, source: str) -> Fan3D:
+        """The 3-D fan from the parameters (see the module docstring)."""
+        z = np.asarray(depth, dtype=np.float64)
+        if z.shape != north.shape:
+            raise ConfigError(source, 'obstacles.depth', f'needs one depth per point ({north.size}), '
+                              f'got {z.size}')
+        if not float(opts['reach']) > 0.0:
+            raise ConfigError(source, 'reach', f"expected a reach > 0 m, got {opts['reach']!r}")
+        seabed = None
+        if opts['seabed']:
+            try:
+                spec = json.loads(opts['seabed'])
+            except ValueError:
+                raise ConfigError(source, 'seabed', 'expected a JSON mapping') from None
+            seabed = seabed_from_mapping(spec, source, 'seabed')
+        return compile_fan3d(params, np.column_stack([north, east, z]), seabed, float(opts['reach']))
 
     def answer(self, t: float, ns: int, x: NedState) -> None:
         """Ping at this state when due; a repeated stamp gets the cached answer."""
@@ -70,13 +110,28 @@ class SonarNode(Node):
             self.bad.drop(older_state(ns, self.last.ns))
         elif kind == 'new' and ping_due(t, self.next_ping):
             self.next_ping = t + self.sonar.ping_period
-            self.last = Answered(ns, self.ping_at(ns, x[0], x[1], x[2]))
+            self.last = Answered(ns, self.ping_at(ns, x[0], x[1], x[2]) if self.fan is None
+                                 else self.ping3d_at(ns, x))
 
     def ping_at(self, ns: int, north: float, east: float, psi: float) -> Pinged:
         """Ping, publish the PointCloud2 (first: the autopilot waits for it), then the LaserScan
         when someone listens (always without ``skip_unsubscribed``); both stamped ``ns``."""
         contacts, self.quiet = ping_quiet(self.sonar, self.quiet, north, east, psi)
         points = pointcloud_cdr(ns, contacts.range, contacts.bearing)
+        self.points_pub.publish(points)
+        scan = None
+        if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():
+            scan = laserscan_cdr(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
+                                 half_fov=self.half_fov, increment=self.increment)
+            self.scan_pub.publish(scan)
+        return points, scan
+
+    def ping3d_at(self, ns: int, x: tuple[float, ...]) -> Pinged:
+        """The 3-D ping at the 3-D state ``x`` (``contract.STATE_NED3D_FIELDS`` after t)."""
+        assert self.fan is not None
+        contacts, self.quiet3d = gated_ping(self.fan, self.quiet3d, x[0], x[1], x[5], x[2], x[6])
+        points = pointcloud3d_cdr(ns, contacts.range, contacts.bearing, contacts.elevation,
+                                  contacts.beam >= 0)
         self.points_pub.publish(points)
         scan = None
         if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():

@@ -105,10 +105,10 @@ def test_a_planar_scenario_resolves_as_before_without_3d_keys():
     assert set(m['waypoints'][0]) == {'north', 'east', 'watch_radius'}
 
 
-@pytest.mark.parametrize('command', [['run'], ['batch', '--out', 'never.csv']])
-def test_run_and_batch_refuse_a_3d_scenario_with_one_line(command, capsys, tmp_path, monkeypatch):
+def test_batch_refuses_a_3d_scenario_with_one_line(capsys, tmp_path, monkeypatch):
+    """``remus-sim run`` takes a 3-D scenario (tests/ros/test_equality.py); the batch core is planar."""
     monkeypatch.chdir(tmp_path)
-    assert cli_main([command[0], 'depth_change', *command[1:]]) == 2
+    assert cli_main(['batch', 'depth_change', '--out', 'never.csv']) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1
     assert 'depth_change.yaml: vertical: 3-D scenarios are not supported by remus-sim' in err

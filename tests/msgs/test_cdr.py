@@ -13,7 +13,7 @@ import pytest
 from mcap.records import Schema
 from mcap_ros2.decoder import DecoderFactory
 from nav_msgs.msg import Odometry
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped
 from rclpy.serialization import deserialize_message, serialize_message
 from rosbags.typesys import Stores, get_typestore
 from rosgraph_msgs.msg import Clock
@@ -67,6 +67,12 @@ def random_case(kind: str, seed: int):
         p, q = msg.pose.position, msg.pose.orientation
         p.x, p.y, p.z, q.x, q.y, q.z, q.w = pose
         return msg, cdr.pose_stamped(ns, frame, pose)
+    if kind == 'twist_stamped':
+        twist = floats(g, 6)
+        msg = stamped(TwistStamped(), ns, frame)
+        t = msg.twist
+        t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z = twist
+        return msg, cdr.twist_stamped(ns, frame, twist)
     if kind == 'odometry':
         pose, twist = floats(g, 7), floats(g, 6)
         child = FRAMES[(seed + 3) % len(FRAMES)]
@@ -103,11 +109,12 @@ def random_case(kind: str, seed: int):
     raise AssertionError(kind)
 
 
-KINDS = ['clock', 'header', 'float64_array', 'joint_state', 'pose_stamped', 'odometry', 'point_cloud',
-         'laser_scan']
+KINDS = ['clock', 'header', 'float64_array', 'joint_state', 'pose_stamped', 'twist_stamped', 'odometry',
+         'point_cloud', 'laser_scan']
 TYPE_NAME = {'clock': 'rosgraph_msgs/msg/Clock', 'header': 'std_msgs/msg/Header',
              'float64_array': 'std_msgs/msg/Float64MultiArray', 'joint_state': 'sensor_msgs/msg/JointState',
-             'pose_stamped': 'geometry_msgs/msg/PoseStamped', 'odometry': 'nav_msgs/msg/Odometry',
+             'pose_stamped': 'geometry_msgs/msg/PoseStamped',
+             'twist_stamped': 'geometry_msgs/msg/TwistStamped', 'odometry': 'nav_msgs/msg/Odometry',
              'point_cloud': 'sensor_msgs/msg/PointCloud2', 'laser_scan': 'sensor_msgs/msg/LaserScan'}
 
 
@@ -167,6 +174,15 @@ def test_rclpy_joint_state_reads_back(seed):
     assert v.position == tuple(msg.position)
     assert v.velocity == tuple(msg.velocity)
     assert v.effort == ()
+
+
+@pytest.mark.parametrize('seed', SEEDS)
+def test_rclpy_twist_stamped_reads_back(seed):
+    msg, _ = random_case('twist_stamped', seed)
+    t = msg.twist
+    assert cdr.read_twist_stamped(serialize_message(msg)) == (
+        msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec, msg.header.frame_id,
+        (t.linear.x, t.linear.y, t.linear.z, t.angular.x, t.angular.y, t.angular.z))
 
 
 @pytest.mark.parametrize('seed', SEEDS)

@@ -6,6 +6,10 @@ the run locks itself. Only :data:`RECORDED` runs with the recorder: sharing its 
 halves the lockstep's rate (figure_eight: 10.2 s against 5.4 s), and one recorded scenario shows
 that a lockstep participant more changes no bit. Two scenarios take no node path the others do not (see
 :data:`COVERED_BY`), so they are checked not to, instead of being run.
+
+The four 3-D scenarios (issue 11) run through the nodes too, each in one mode (:data:`VERTICAL`),
+two at a time, and equal :func:`remus_mission.runner3d.run3d` bit for bit; one is recorded, and
+its bag's ``remus-sim metrics`` gives ``remus-sim local``'s summary.
 """
 from __future__ import annotations
 
@@ -16,8 +20,10 @@ import numpy as np
 import pytest
 import yaml
 
-from remus_mission.results import json_ready, read_csv, summarize
+from remus_mission.cli import main as cli_main
+from remus_mission.results import json_ready, read_csv, summarize, summarize3d
 from remus_mission.runner import COLUMNS, compile_scenario, run
+from remus_mission.runner3d import COLUMNS3D, compile_scenario3d, run3d
 from remus_mission.scenario import builtin_scenarios, find_scenario, load_scenario
 
 from .conftest import assert_no_orphans, sim_command, sim_env
@@ -33,8 +39,21 @@ RECORDED = 'appendix_a'
 """The scenario run with the recorder (the others run with ``--no-record``)."""
 
 PLANAR = sorted(n for n, path in builtin_scenarios().items() if not load_scenario(path).vertical)
-"""The 3-D scenarios (issue 11) are left out: the nodes are planar until their integration, and
-``remus-sim run`` refuses them (tests/core/test_scenarios3d.py)."""
+"""The planar scenarios, each run in both modes."""
+
+VERTICAL = (('terrain_following', 'corrected'), ('depth_change', 'thesis'),
+            ('seamount_crossing', 'corrected'), ('mixed_height_field', 'thesis'))
+"""The 3-D scenarios, each in one mode, paired for two runs at a time (the slowest with the
+quickest). Every node path of a 3-D run is taken in both modes: the modes differ only in the
+cores (integrator, Appendix A's bearing, presets), which tests/core/test_runner3d.py and
+tests/core/test_golden.py hold in both modes, while the node code is the same for both. Between
+them the four take every 3-D path through the nodes: open water with a speed leg and ideal fins
+(depth_change, the Appendix A integrator with the Euler diving step), a plane seabed in altitude
+mode with lagged fins (terrain_following), solid shapes over a flat seabed with over-or-around
+decisions (mixed_height_field, thesis mode's level-ping bearing), and a gridded seabed read from
+its file (seamount_crossing)."""
+RECORDED3D = 'depth_change'
+"""The 3-D scenario run with the recorder (its stern-plane and speed topics too)."""
 
 
 @pytest.mark.parametrize('name', sorted(set(PLANAR) - set(COVERED_BY)))
@@ -75,3 +94,45 @@ def test_a_scenario_left_out_of_the_node_runs_takes_no_path_the_covering_one_doe
     a, b = load_scenario(find_scenario(name)), load_scenario(find_scenario(other))
     assert (a.vehicle, a.sonar, a.autopilot, a.dynamics, a.current, a.dt, a.duration) == \
         (b.vehicle, b.sonar, b.autopilot, b.dynamics, b.current, b.dt, b.duration)
+
+
+@pytest.mark.parametrize('pair', [VERTICAL[0:2], VERTICAL[2:4]], ids=lambda p: '+'.join(n for n, _ in p))
+def test_a_3d_scenario_through_the_nodes_equals_the_3d_runner(tmp_path, pair):
+    procs = {}
+    for cpu, (name, mode) in enumerate(pair):
+        procs[name] = subprocess.Popen(
+            sim_command('run', name, '--scenario-mode', mode, '--json', '--run-dir', str(tmp_path / name),
+                        '--cpu', str(cpu), *(() if name == RECORDED3D else ('--no-record',))),
+            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, env=sim_env())
+    for name, mode in pair:
+        p = procs[name]
+        out, err = p.communicate(timeout=300)
+        assert p.returncode in (0, 1), err
+        s = load_scenario(find_scenario(name), {'mode': mode})
+        log = run3d(compile_scenario3d(s))
+        cols = read_csv(tmp_path / name / 'trajectory.csv')
+        assert list(cols) == list(COLUMNS3D)
+        got = np.column_stack([cols[c] for c in COLUMNS3D])
+        assert got.shape == log.data.shape, name
+        np.testing.assert_array_equal(got, log.data, err_msg=f'{name} {mode}')  # NaN == NaN here
+        metrics = summarize3d(s, log)
+        local = {'scenario': s.name, 'mode': s.mode, 'vertical': True, **metrics.as_json()}
+        assert json.loads(out) == json.loads(json.dumps(json_ready(local)))
+        assert p.returncode == (0 if log.completed and not metrics.planar.collision else 1)
+        assert_no_orphans(tmp_path / name)
+        bag = tmp_path / name / 'run.mcap'
+        assert bag.exists() == (name == RECORDED3D)
+        if name == RECORDED3D:
+            _assert_bag_metrics_equal(bag, local)
+
+
+def _assert_bag_metrics_equal(bag, local):
+    """``remus-sim metrics BAG --json`` of a 3-D run is local's summary (plus the bag's name)."""
+    import contextlib
+    import io
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        assert cli_main(['metrics', str(bag), '--json']) == 0
+    doc = json.loads(buf.getvalue())
+    assert doc.pop('source') == str(bag)
+    assert doc == json.loads(json.dumps(json_ready(local)))

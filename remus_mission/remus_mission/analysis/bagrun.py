@@ -9,6 +9,10 @@ recorder stored in the bag's ``remus_sim`` metadata record (key ``scenario``).
 
 Messages are decoded by the contract's own CDR reader (:func:`remus_msgs_py.cdr.read_float64_array`,
 bit-exact, any layout), so reading a bag needs no ROS installation.
+
+A 3-D (``vertical``) scenario's bag holds the 3-D state (``STATE_NED3D_FIELDS``) and the 3-D
+debug vector (``DEBUG3D_FIELDS``); its run has :data:`~remus_mission.runner3d.COLUMNS3D`, joined
+as the mission node joins them (:func:`~remus_mission.runner3d.table3d_from_messages`).
 """
 from __future__ import annotations
 
@@ -18,9 +22,11 @@ from typing import Sequence
 import numpy as np
 
 from remus_msgs_py.cdr import CdrError, read_float64_array
-from remus_msgs_py.contract import DEBUG, DEBUG_FIELDS, STATE_NED, STATE_NED_FIELDS, stamp_ns
+from remus_msgs_py.contract import (DEBUG, DEBUG3D_FIELDS, DEBUG_FIELDS, STATE_NED, STATE_NED3D_FIELDS,
+                                    STATE_NED_FIELDS, stamp_ns)
 
 from ..runner import COLUMNS
+from ..runner3d import COLUMNS3D, table3d_from_messages
 from ..scenario import Scenario
 from .runbase import Run, RunLoadError, scenario_from_yaml_text
 
@@ -42,6 +48,8 @@ def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
             if topic.name not in names:
                 raise RunLoadError(f'{path}: no {topic.name} topic ({topic.type}); recorded: '
                                    f'{sorted(names)}')
+        n_state, n_debug = ((len(STATE_NED3D_FIELDS), len(DEBUG3D_FIELDS)) if scenario.vertical
+                            else (len(STATE_NED_FIELDS), len(DEBUG_FIELDS)))
         states: dict[int, Sequence[float]] = {}
         answers: dict[int, Sequence[float]] = {}
         for msg in iter_raw(path, [STATE_NED.name, DEBUG.name]):
@@ -49,9 +57,9 @@ def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
                 data = read_float64_array(msg.data)
             except CdrError as exc:
                 raise RunLoadError(f'{path}: {msg.topic}: {exc}') from None
-            if msg.topic == STATE_NED.name and len(data) == len(STATE_NED_FIELDS):
+            if msg.topic == STATE_NED.name and len(data) == n_state:
                 states[stamp_ns(data[0])] = data
-            elif msg.topic == DEBUG.name and len(data) == len(DEBUG_FIELDS):
+            elif msg.topic == DEBUG.name and len(data) == n_debug:
                 answers[stamp_ns(data[0])] = data
     except BagError as exc:
         raise RunLoadError(str(exc)) from None
@@ -65,9 +73,14 @@ def _assemble(path: Path, scenario: Scenario, states: list[Sequence[float]],
               answers: list[Sequence[float]]) -> Run:
     s = np.array(states, dtype=np.float64)
     d = np.array(answers, dtype=np.float64)
-    sc = {name: s[:, i] for i, name in enumerate(STATE_NED_FIELDS)}
-    dc = {name: d[:, i] for i, name in enumerate(DEBUG_FIELDS)}
-    cols = {name: (sc[name] if name in sc else dc[name]) for name in COLUMNS}
+    if scenario.vertical:
+        table = table3d_from_messages(s, d, scenario.vehicle.fins, scenario.dt)
+        cols = {name: table[:, i] for i, name in enumerate(COLUMNS3D)}
+        dc = {name: d[:, i] for i, name in enumerate(DEBUG3D_FIELDS)}
+    else:
+        sc = {name: s[:, i] for i, name in enumerate(STATE_NED_FIELDS)}
+        dc = {name: d[:, i] for i, name in enumerate(DEBUG_FIELDS)}
+        cols = {name: (sc[name] if name in sc else dc[name]) for name in COLUMNS}
     for extra in ('sigma', 'psi_track', 'nearest_contact'):
         cols[extra] = dc[extra]
     reached = tuple((int(w), float(t)) for w, t, r in zip(dc['waypoint'], dc['t'], dc['reached'])

@@ -24,8 +24,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from ..launch.node_params import NODE_NAMES, node_args
-from ..results import format_summary, json_ready
-from ..scenario import Scenario, require_planar
+from ..metrics3d import RunMetrics3D
+from ..results import format_summary, format_summary3d, json_ready
+from ..scenario import Scenario
 from .common import add_scenario_arguments, check_writable, scenario_from_args
 from .errors import UsageError
 
@@ -105,7 +106,6 @@ def main(args: argparse.Namespace) -> int:
     # handled signal is reset on exec), and every stop would wait out the SIGTERM deadline.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     scenario = scenario_from_args(args)
-    require_planar(scenario, 'run')  # issue 11: the nodes are planar until their integration
     if args.rate <= 0.0:
         raise UsageError(f'--rate must be > 0, got {args.rate}')
     if args.timeout <= 0.0:
@@ -161,16 +161,19 @@ def main(args: argparse.Namespace) -> int:
         print(failure_report(result, run_dir), file=sys.stderr)
         return 3
     metrics = summarize_run(scenario, run_dir, result.outcome)
-    doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json()}
+    doc = {'scenario': scenario.name, 'mode': scenario.mode,
+           **({'vertical': True} if scenario.vertical else {}), **metrics.as_json()}
     states = int(result.outcome.get('states', 0))
     run_info['steps_per_s'] = states / result.wall if result.wall > 0 else None
     _write_summary(run_dir, {**doc, 'run': run_info})
     if args.json:
         print(json.dumps(json_ready(doc)))
     else:
-        print(format_summary(scenario, metrics))
+        print(format_summary3d(scenario, metrics) if isinstance(metrics, RunMetrics3D)
+              else format_summary(scenario, metrics))
         print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
-    return 0 if metrics.completed and not metrics.collision else 1
+    planar = metrics.planar if isinstance(metrics, RunMetrics3D) else metrics
+    return 0 if planar.completed and not planar.collision else 1
 
 
 def _pinning(args: argparse.Namespace, claims: contextlib.ExitStack) -> tuple[int, ...] | None:

@@ -6,6 +6,7 @@ import :mod:`remus_mission`.
 """
 from __future__ import annotations
 
+import json
 from pathlib import Path
 from typing import Any, Literal, Sequence
 
@@ -14,6 +15,7 @@ import yaml
 from remus_msgs_py.paramfile import params_file
 from remus_msgs_py.params import to_mapping
 
+from ..runner3d import build_autopilot_of, sonar_reach
 from ..scenario import Scenario
 
 __all__ = ['NODE_NAMES', 'node_args', 'node_parameters', 'startup_timeout', 'write_params_files']
@@ -57,7 +59,7 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
     """
     vehicle = to_mapping(s.vehicle)
     pts = s.points
-    return {
+    out = {
         'dynamics': {
             'vehicle': vehicle, 'dynamics': to_mapping(s.dynamics),
             'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate, 'clock_period': clock_period,
@@ -82,6 +84,31 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
             'mode': mode, 'ack': 'mission' in participants, 'require_debug': own_autopilot,
         },
     }
+    if s.vertical:
+        _add_vertical(s, out)
+    return out
+
+
+def _add_vertical(s: Scenario, params: dict[str, dict[str, Any]]) -> None:
+    """A 3-D scenario's extra parameters (a planar run's are exactly as before): the start depth,
+    the world (points with depth, the seabed as JSON, the ping reach), the per-leg depth,
+    altitude and speed (negative: none)."""
+    assert s.world is not None
+    seabed = json.dumps(dict(s.seabed_spec)) if s.seabed_spec is not None else ''
+    pts = s.world.points
+    params['dynamics'].update(vertical=True, start=to_mapping(s.start))
+    params['sonar'].update(vertical=True, seabed=seabed, reach=sonar_reach(s, build_autopilot_of(s)),
+                           obstacles={'north': [float(v) for v in pts[:, 0]],
+                                      'east': [float(v) for v in pts[:, 1]],
+                                      'depth': [float(v) for v in pts[:, 2]]})
+
+    def legs(values: list[float | None]) -> list[float]:
+        return [-1.0 if v is None else float(v) for v in values]
+
+    params['autopilot'].update(vertical=True, seabed=seabed,
+                               waypoint_depth=legs([w.depth for w in s.waypoints]),
+                               waypoint_altitude=legs([w.altitude for w in s.waypoints]),
+                               waypoint_speed=legs([w.speed for w in s.waypoints]))
 
 
 def write_params_files(params: dict[str, dict[str, Any]], folder: Path) -> dict[str, Path]:
@@ -95,6 +122,6 @@ def write_params_files(params: dict[str, dict[str, Any]], folder: Path) -> dict[
 
 
 def _planar_start(s: Scenario) -> dict[str, Any]:
-    """The start pose the (planar) dynamics node takes: every field but the 3-D ``depth``
-    (``remus-sim run`` refuses 3-D scenarios, :func:`remus_mission.scenario.require_planar`)."""
+    """The start pose a planar run's dynamics node takes: every field but the 3-D ``depth``
+    (a 3-D run's, :func:`_add_vertical`, has it too)."""
     return {k: v for k, v in to_mapping(s.start).items() if k != 'depth'}

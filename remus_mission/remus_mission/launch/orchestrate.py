@@ -19,7 +19,8 @@ from typing import Any, Callable, Literal
 import yaml
 
 from ..metrics import RunMetrics
-from ..results import read_csv, summarize_columns
+from ..metrics3d import RunMetrics3D
+from ..results import read_csv, summarize_columns, summarize_columns3d
 from ..scenario import Scenario, resolved_mapping
 from .fork import console_main, preload, warm
 from .node_params import NODE_NAMES, node_parameters, write_params_files
@@ -264,10 +265,13 @@ def stop_failure(child: Child) -> str:
     return f'{child.name} exited with code {child.returncode()} when stopped'
 
 
-def summarize_run(s: Scenario, run_dir: Path, outcome: dict[str, Any]) -> RunMetrics:
-    """The run's metrics from the mission node's trajectory, as ``remus-sim local`` computes them."""
+def summarize_run(s: Scenario, run_dir: Path, outcome: dict[str, Any]) -> RunMetrics | RunMetrics3D:
+    """The run's metrics from the mission node's trajectory, as ``remus-sim local`` computes them
+    (a 3-D scenario's: :func:`~remus_mission.results.summarize_columns3d`)."""
     cols = read_csv(run_dir / 'trajectory.csv')
     reached = [(int(j), float(t)) for j, t in outcome['reached']]
+    if s.vertical:
+        return summarize_columns3d(s, cols, reached, bool(outcome['completed']))
     return summarize_columns(s, cols, reached, bool(outcome['completed']))
 
 

@@ -82,6 +82,8 @@ def recorder_process(scenario: Scenario, run_dir: Path, bag: Path, *, mode: Mode
     lockstep = mode == 'lockstep'
     params = RecorderParams(
         output=str(Path(bag).resolve()), overwrite=False,  # the file is reused by hand later
+        # a 3-D run adds its stern-plane and speed commands to the contract's topics
+        topics=RecorderParams().topics + (tuple(t.name for t in c.TOPICS3D) if scenario.vertical else ()),
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,

@@ -63,7 +63,7 @@ _TIME_SOURCES = frozenset((c.CLOCK.name, c.STATE_NED.name, c.STATE.name))
 """Whose stamps set the recorder's simulation time for unstamped messages: /clock and the
 dynamics' states (the dynamics may publish /clock less often than a state)."""
 _JOIN_SETTLE_S = 0.2
-_CONTRACT = frozenset(t.name for t in c.TOPICS)
+_CONTRACT = frozenset(t.name for t in c.TOPICS + c.TOPICS3D)
 _COMPLETE_QUIET_S = 0.1
 """The drain's quiet period once every step is complete (:meth:`Recorder._quiet_needed`)."""
 
@@ -157,7 +157,7 @@ class Recorder(Node):
         self._last_poll = 0.0
         self._dropped: set[str] = set()
         self._closed = False
-        for topic in c.TOPICS:
+        for topic in c.TOPICS + c.TOPICS3D:  # a 3-D topic only when named (a vertical run's)
             if self._filter(topic.name):
                 self._subscribe(topic.name, topic.type, self._contract_qos(topic), True)
         if self._sim_time and not self._filter(c.CLOCK.name):
@@ -178,7 +178,7 @@ class Recorder(Node):
                 f'lockstep.name {p.lockstep.name!r} set but {p.lockstep.trigger} is not '
                 'recorded: not acknowledging any step')
         self._wants_discovery = bool(p.regex) or any(
-            name not in {t.name for t in c.TOPICS} for name in p.topics)
+            name not in _CONTRACT for name in p.topics)
         self.get_logger().info(
             f'recording {len(self._feeds)} topics to {p.output}'
             + (f' (lockstep participant {p.lockstep.name!r})' if self._plan else '')

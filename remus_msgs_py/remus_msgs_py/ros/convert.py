@@ -475,10 +475,12 @@ def debug_from_msg(msg: Float64MultiArray) -> dict[str, float]:
 
 
 def _debug_values(values: Sequence[float]) -> dict[str, float]:
-    if len(values) != len(c.DEBUG_FIELDS):
-        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values, got {len(values)}')
+    """By name, :data:`contract.DEBUG_FIELDS` or, from a 3-D run, :data:`contract.DEBUG3D_FIELDS`."""
+    if len(values) not in (len(c.DEBUG_FIELDS), len(c.DEBUG3D_FIELDS)):
+        raise ConvertError(f'{c.DEBUG.name}: expected {len(c.DEBUG_FIELDS)} values (3-D run: '
+                           f'{len(c.DEBUG3D_FIELDS)}), got {len(values)}')
     _check_time(values[0], c.DEBUG.name, c.DEBUG_FIELDS[0])
-    return dict(zip(c.DEBUG_FIELDS, values))
+    return dict(zip(c.DEBUG_FIELDS if len(values) == len(c.DEBUG_FIELDS) else c.DEBUG3D_FIELDS, values))
 
 
 def debug_cdr(values: c.DebugValues) -> bytes:

@@ -4,7 +4,8 @@
 bit-exact: the hot path of lockstep); ``odometry`` reads any REP-105 Odometry on
 :data:`~remus_msgs_py.contract.STATE` (a foreign navigation filter), its heading unwrapped to
 the nearest turn of the previous one so psi stays continuous. What to do with a state (answer,
-repeat, drop: :class:`remus_msgs_py.lockstep.Answered`) is the caller's.
+repeat, drop: :class:`remus_msgs_py.lockstep.Answered`) is the caller's. With ``vertical``
+(a 3-D run) the state is the 3-D one (:func:`.convert3d.state3d_from_ned_cdr`, ``ned`` only).
 """
 from __future__ import annotations
 
@@ -16,6 +17,7 @@ from std_msgs.msg import Float64MultiArray
 from .. import contract as c
 from ..params import ConfigError
 from .convert import ConvertError, NedState, state_from_ned_cdr, state_from_odometry
+from .convert3d import state3d_from_ned_cdr
 from .nodes import BadMessages
 from .qos import topic_profile
 
@@ -34,9 +36,13 @@ class StateInput:
     :class:`~remus_msgs_py.params.ConfigError` naming ``source`` and ``state_input``."""
 
     def __init__(self, node: Any, kind: str, on_state: StateCallback, bad: BadMessages, *,
-                 source: str) -> None:
+                 source: str, vertical: bool = False) -> None:
         if kind not in STATE_INPUTS:
             raise ConfigError(source, 'state_input', f'expected one of {STATE_INPUTS}, got {kind!r}')
+        if vertical and kind != 'ned':
+            raise ConfigError(source, 'state_input', f"a 3-D (vertical) run reads the state from "
+                              f"{c.STATE_NED.name} only ('ned'), got {kind!r}")
+        self.read_ned = state3d_from_ned_cdr if vertical else state_from_ned_cdr
         self.kind = kind
         self.on_state = on_state
         self.bad = bad
@@ -50,7 +56,7 @@ class StateInput:
 
     def on_ned(self, data: bytes) -> None:
         try:
-            t, x = state_from_ned_cdr(data)
+            t, x = self.read_ned(data)
         except ConvertError as exc:
             self.bad.drop(exc)
             return
