@@ -26,7 +26,7 @@ from . import frames
 from .cdr import LE_HEADER, CdrError
 
 __all__ = ['TF', 'TF_STATIC', 'TF_TYPE', 'Transform', 'VENDORED_SHARE', 'base_to_sonar',
-           'map_to_base', 'read_tf_message', 'tf_message']
+           'map_to_base', 'odometry_transform', 'read_tf_message', 'tf_message']
 
 TF = '/tf'
 TF_STATIC = '/tf_static'
@@ -87,40 +87,60 @@ def tf_message(transforms: Sequence[Transform]) -> bytes:
     return LE_HEADER + bytes(body)
 
 
+def odometry_transform(data: bytes) -> Transform:
+    """The transform an ``nav_msgs/msg/Odometry``'s CDR bytes state: its child frame's pose in
+    its header frame at its stamp (``map -> base_link`` for ``/remus/state``, whoever
+    publishes it: a foreign dynamics' Odometry gives its tf too)."""
+    parts = _reader(data, 'nav_msgs/msg/Odometry')
+    ns = parts.stamp()
+    parent = parts.string()
+    child = parts.string()
+    v = parts.take('7d', 56, 8)
+    return Transform(ns, parent, child, v[:3], v[3:])
+
+
+class _reader:
+    """Aligned reads from plain CDR bytes, naming ``what`` in every error."""
+
+    def __init__(self, data: bytes, what: str) -> None:
+        if len(data) < 8 or data[:2] not in (b'\x00\x01', b'\x00\x00'):
+            raise CdrError(f'{what}: not plain CDR (encapsulation {bytes(data[:4])!r})')
+        self.end = '<' if data[1] == 1 else '>'
+        self.body, self.pos, self.what = memoryview(data)[4:], 0, what
+
+    def take(self, fmt: str, size: int, align: int) -> tuple:
+        self.pos += -self.pos % align
+        if self.pos + size > len(self.body):
+            raise CdrError(f'{self.what}: truncated at byte {self.pos + 4} (needs {size} more)')
+        out = struct.unpack_from(self.end + fmt, self.body, self.pos)
+        self.pos += size
+        return out
+
+    def string(self) -> str:
+        (n,) = self.take('I', 4, 4)
+        if n < 1 or self.pos + n > len(self.body):
+            raise CdrError(f'{self.what}: bad string length {n} at byte {self.pos + 4}')
+        raw = bytes(self.body[self.pos:self.pos + n - 1])
+        self.pos += n
+        return raw.decode('utf-8', 'replace')
+
+    def stamp(self) -> int:
+        sec, nanosec = self.take('iI', 8, 4)
+        return int(sec) * _NS + int(nanosec)
+
+
 def read_tf_message(data: bytes) -> list[Transform]:
     """The transforms of a TFMessage's CDR bytes (little- or big-endian); :class:`CdrError`
     naming the offset when the bytes are not one."""
-    if len(data) < 8 or data[:2] not in (b'\x00\x01', b'\x00\x00'):
-        raise CdrError(f'{TF_TYPE}: not plain CDR (encapsulation {data[:4]!r})')
-    end = '<' if data[1] == 1 else '>'
-    body, pos = memoryview(data)[4:], 0
-
-    def take(fmt: str, size: int, align: int) -> tuple:
-        nonlocal pos
-        pos += -pos % align
-        if pos + size > len(body):
-            raise CdrError(f'{TF_TYPE}: truncated at byte {pos + 4} (needs {size} more)')
-        out = struct.unpack_from(end + fmt, body, pos)
-        pos += size
-        return out
-
-    def string() -> str:
-        nonlocal pos
-        (n,) = take('I', 4, 4)
-        if n < 1 or pos + n > len(body):
-            raise CdrError(f'{TF_TYPE}: bad string length {n} at byte {pos + 4}')
-        raw = bytes(body[pos:pos + n - 1])
-        pos += n
-        return raw.decode('utf-8', 'replace')
-
-    (count,) = take('I', 4, 4)
-    if count > len(body) // 64:
+    r = _reader(data, TF_TYPE)
+    (count,) = r.take('I', 4, 4)
+    if count > len(r.body) // 64:
         raise CdrError(f'{TF_TYPE}: {count} transforms cannot fit in {len(data)} bytes')
     out = []
     for _ in range(count):
-        sec, nanosec = take('iI', 8, 4)
-        parent = string()
-        child = string()
-        v = take('7d', 56, 8)
-        out.append(Transform(sec * _NS + nanosec, parent, child, v[:3], v[3:]))
+        ns = r.stamp()
+        parent = r.string()
+        child = r.string()
+        v = r.take('7d', 56, 8)
+        out.append(Transform(ns, parent, child, v[:3], v[3:]))
     return out

@@ -18,7 +18,7 @@ from remus_mission.recording.bag import message_definition
 from remus_mission.recording.bag.schema import compute_type_hash, type_hash
 from remus_msgs_py import frames
 from remus_msgs_py.cdr import CdrError
-from remus_msgs_py.tf import (TF_TYPE, Transform, base_to_sonar, map_to_base, read_tf_message,
+from remus_msgs_py.tf import (TF_TYPE, Transform, base_to_sonar, map_to_base, odometry_transform, read_tf_message,
                               tf_message)
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -93,3 +93,13 @@ def test_the_vendored_description_hashes_as_upstream_and_is_up_to_date():
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stdout + proc.stderr
     assert message_definition(TF_TYPE).startswith('geometry_msgs/TransformStamped[] transforms\n')
+
+
+def test_an_odometrys_bytes_give_its_transform():
+    from remus_msgs_py import cdr
+    pose = (1.5, -2.0, -3.0, 0.0, 0.0, 0.38268343236508984, 0.9238795325112867)
+    data = cdr.odometry(12_345_678_901, 'map', 'base_link', pose, (1.0, 0, 0, 0, 0, 0.1))
+    t = odometry_transform(data)
+    assert t == Transform(12_345_678_901, 'map', 'base_link', pose[:3], pose[3:])
+    with pytest.raises(CdrError, match='Odometry: truncated'):
+        odometry_transform(data[:40])

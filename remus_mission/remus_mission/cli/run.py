@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.util
 import json
 import math
 import os
@@ -77,6 +78,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     for name in NODE_NAMES:
         parser.add_argument(f'--no-{name}', dest=f'no_{name}', action='store_true',
                             help=f'do not start remus-{name} (start your own in its place)')
+    parser.add_argument('--foxglove', type=int, nargs='?', const=8765, default=None, metavar='PORT',
+                        help='serve the run live over the Foxglove WebSocket protocol on PORT '
+                             '(default 8765): every contract topic and /tf (remus-foxglove; needs '
+                             'foxglove-sdk, the remus_mission[foxglove] extra)')
     group = parser.add_mutually_exclusive_group()
     group.add_argument('--record', type=Path, default=None, metavar='BAG.mcap',
                        help='record the run to this MCAP bag (default: <run folder>/run.mcap)')
@@ -129,7 +134,8 @@ def main(args: argparse.Namespace) -> int:
             print(f'remus-sim run: warning: --rate {args.rate:g} only paces realtime runs; lockstep '
                   'runs as fast as the nodes answer (add --mode realtime)', file=sys.stderr)
         nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
-        extra = recorder_processes(args, run_dir, scenario)
+        viewer = foxglove_processes(args)  # refused before the recorder touches an old bag
+        extra = recorder_processes(args, run_dir, scenario) + viewer
         plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
                        rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
                        cpus=cpus, wall_limit=args.wall_limit,
@@ -219,6 +225,27 @@ def recorder_processes(args: argparse.Namespace, run_dir: Path, scenario: Scenar
                             absent=[f'remus-{n}' for n in NODE_NAMES if getattr(args, f'no_{n}')])
     print(f'recording to {bag}', file=sys.stderr)
     return [spec]
+
+
+def foxglove_processes(args: argparse.Namespace) -> list[ProcessSpec]:
+    """The Foxglove bridge of ``--foxglove PORT`` (none without it). Not required: the run goes
+    on if a viewer's bridge ends. In realtime it is present for the dynamics (the first state
+    waits for its subscriptions); in lockstep it is no participant, so it never holds a step,
+    and a bridge that matches late misses the run's first steps (docs/foxglove.md)."""
+    from ..launch.orchestrate import console_command
+    from ..launch.procs import ProcessSpec
+    if args.foxglove is None:
+        return []
+    if not 0 <= args.foxglove <= 65535:
+        raise UsageError(f'--foxglove {args.foxglove}: expected a TCP port (0-65535)')
+    if importlib.util.find_spec('foxglove') is None:
+        raise UsageError('--foxglove needs the foxglove-sdk package: pip install foxglove-sdk '
+                         '(or the remus_mission[foxglove] extra)')
+    present = args.mode == 'realtime'
+    argv = (console_command('remus-foxglove'), '--ros-args', '-p', f'port:={args.foxglove}',
+            '-p', f'presence:={str(present).lower()}')
+    return [ProcessSpec('foxglove', argv, participant='foxglove' if present else None,
+                        required=False, observer=True)]
 
 
 def _write_summary(run_dir: Path, doc: dict[str, Any]) -> None:

@@ -120,7 +120,7 @@ def lagging(plan: RunPlan) -> tuple[list[str], int]:
 
 def cpus_for(spec: ProcessSpec, plan: RunPlan) -> tuple[int, ...] | None:
     """The CPUs a child is pinned to: ``plan.cpus``, except that a lagging lockstep participant
-    gets every other CPU this process may use, when there is one.
+    and an observer get every other CPU this process may use, when there is one.
 
     In lockstep only one process of the ring computes at a time and a wake-up across cores
     costs more than the work, so the ring shares its CPUs; a lagging recorder works through its
@@ -128,7 +128,7 @@ def cpus_for(spec: ProcessSpec, plan: RunPlan) -> tuple[int, ...] | None:
     """
     if plan.cpus is None:
         return None
-    if plan.mode == 'lockstep' and spec.participant and spec.lag > 0:
+    if spec.observer or (plan.mode == 'lockstep' and spec.participant and spec.lag > 0):
         others = tuple(sorted(os.sched_getaffinity(0) - set(plan.cpus)))
         if others:
             return others

@@ -37,7 +37,8 @@ class ProcessSpec:
     :mod:`remus_msgs_py.lockstep`). ``required`` processes end the run when they exit; the
     recorder and user extras can set it to taste. ``stop_first`` processes are stopped, and
     waited for, before the others: a lagging recorder drains its queues while every publisher
-    is still there.
+    is still there. An ``observer`` answers nothing (a live viewer's bridge): like a lagging
+    recorder it is pinned off the ring's CPUs, where it would otherwise take the ring's time.
     """
 
     name: str
@@ -47,6 +48,7 @@ class ProcessSpec:
     required: bool = True
     lag: int = 0
     stop_first: bool = False
+    observer: bool = False
 
 
 class Handle(Protocol):
