@@ -13,6 +13,10 @@ setup(
     ],
     package_data={'remus_mission': ['data/*.yaml', 'scenarios/*.yaml', 'scenarios/*.asc']},
     install_requires=['numpy', 'pyyaml', 'mcap', 'remus_msgs_py', 'remus_dynamics', 'remus_sonar', 'remus_autopilot'],
+    # remus-sim batch --executor dask (docs/cluster.md); the same extra on every worker.
+    extras_require={'cluster': ['dask>=2024.1', 'distributed>=2024.1'],
+                    # remus-sim run --foxglove and remus-foxglove (docs/foxglove.md)
+                    'foxglove': ['foxglove-sdk>=0.30']},
     python_requires='>=3.10',
     zip_safe=True,
     maintainer='remus-sim developers',
@@ -24,6 +28,7 @@ setup(
             'remus-sim = remus_mission.cli:main',
             'remus-mission = remus_mission.node:main',
             'remus-recorder = remus_mission.recording.recorder_node:main',
+            'remus-foxglove = remus_mission.recording.foxglove_node:main',
         ],
     },
 )
