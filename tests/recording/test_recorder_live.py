@@ -25,8 +25,12 @@ PER_STEP = (c.CLOCK.name, c.STATE.name, c.STATE_NED.name, c.POSE.name, c.POINTS.
 
 
 def expected_counts(report: dict, own_acks: int = 0) -> dict[str, int]:
+    """What the bag should hold: what was published, the recorder's own acks, and the tf it
+    writes from the states (one /tf per Odometry, /tf_static once)."""
     counts = {k: v for k, v in report['counts'].items() if v}
     counts[c.ACK.name] = counts.get(c.ACK.name, 0) + own_acks
+    if counts.get(c.STATE.name):
+        counts.update({'/tf': counts[c.STATE.name], '/tf_static': 1})
     return counts
 
 

@@ -21,6 +21,7 @@ from rclpy.serialization import deserialize_message
 from sensor_msgs.msg import JointState
 
 import remus_msgs_py.contract as c
+from remus_msgs_py import tf
 from remus_msgs_py.ros.convert import state_from_ned_cdr
 from remus_mission.recording.bag import BagWriter, bag_info, iter_raw
 from remus_mission.recording.bag.metadata import remus_version
@@ -88,7 +89,25 @@ def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object
     assert decode_with_rosbags(bag) == Counter(t for t, *_ in decoded)
     assert Counter(t for t, *_ in decoded) == {t.name: t.message_count
                                                for t in bag_info(bag).topics if t.message_count}
+    check_tf(decoded)
     return decoded
+
+
+def check_tf(decoded: list[tuple[str, int, int, object]]) -> None:
+    """The recorder's /tf is each Odometry's pose as map -> base_link at its stamp, and
+    /tf_static holds base_link -> sonar once (remus_msgs_py.tf; issue 14)."""
+    odometry = {stamp_ns(m): m for t, _, _, m in decoded if t == c.STATE.name}
+    poses = [m.transforms for t, _, _, m in decoded if t == tf.TF]
+    assert len(poses) == len(odometry) and odometry
+    for (pose,) in poses:
+        ns = pose.header.stamp.sec * 1_000_000_000 + pose.header.stamp.nanosec
+        assert (pose.header.frame_id, pose.child_frame_id) == ('map', 'base_link')
+        p, q = odometry[ns].pose.pose.position, odometry[ns].pose.pose.orientation
+        assert (pose.transform.translation.x, pose.transform.translation.y,
+                pose.transform.translation.z) == (p.x, p.y, p.z)
+        assert (pose.transform.rotation.z, pose.transform.rotation.w) == (q.z, q.w)
+    (static,) = [m.transforms for t, _, _, m in decoded if t == tf.TF_STATIC]
+    assert [(s.header.frame_id, s.child_frame_id) for s in static] == [('base_link', 'sonar')]
 
 
 def test_a_lockstep_run_is_recorded_completely_with_sim_times_and_its_scenario(lockstep_run):

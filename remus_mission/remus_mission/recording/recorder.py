@@ -19,18 +19,25 @@ from typing import Literal
 
 import remus_msgs_py.cdr as cdr
 import remus_msgs_py.contract as c
+import remus_msgs_py.tf as tf
 from remus_msgs_py.lockstep import clock_due, ping_due
 
 from .bag import OfferedQos
 from .topics import TopicFilter
 
 __all__ = [
-    'LockstepParams', 'RecorderParams', 'TopicFilter', 'recorded_topics', 'StampRule', 'stamp_rule', 'read_stamp',
+    'LockstepParams', 'RecorderParams', 'TF_QOS', 'TopicFilter', 'recorded_topics', 'StampRule', 'stamp_rule', 'read_stamp',
     'read_array_t', 'read_frame_id', 'GatePlan', 'StepGate', 'gate_plan', 'gate_receive',
     'gate_expire', 'ack_key', 'join_topics', 'SequenceLedger', 'StreamCount', 'offered_from_spec',
 ]
 
-_CONTRACT_NAMES = tuple(t.name for t in c.TOPICS)
+_CONTRACT_NAMES = tuple(t.name for t in c.TOPICS) + (tf.TF, tf.TF_STATIC)
+"""The recorded topics by default: the contract's, and the tf the recorder writes from the state
+(:mod:`remus_msgs_py.tf`: no tf2_msgs publisher exists here, so a viewer of the bag still gets
+``map -> base_link`` and ``base_link -> sonar``)."""
+TF_QOS = {tf.TF: c.QosSpec('reliable', 'volatile', 'keep_last', 100),
+          tf.TF_STATIC: c.QosSpec('reliable', 'transient_local', 'keep_last', 1)}
+"""The QoS a bag states for the written tf topics: tf2's own for ``/tf`` and ``/tf_static``."""
 
 
 @dataclass(frozen=True)

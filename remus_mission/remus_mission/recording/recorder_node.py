@@ -40,6 +40,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 import remus_msgs_py.contract as c
 import remus_msgs_py.cdr as cdr
+import remus_msgs_py.tf as tf
+from remus_msgs_py.cdr import CdrError
 from remus_msgs_py.process import exit_now, prepare, process_age
 from remus_msgs_py.params import ConfigError, build, to_mapping
 from remus_msgs_py.ros.qos import profile, topic_profile
@@ -50,7 +52,7 @@ from remus_msgs_py.ros.msgtypes import message_class
 from .bag import BagError, BagWriter, OfferedQos, message_definition
 from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, StepGate, recorded_topics,
                        ack_key, gate_expire, gate_plan, gate_receive, join_topics,
-                       offered_from_spec,
+                       offered_from_spec, TF_QOS,
                        read_array_t, read_frame_id, read_stamp, stamp_rule)
 
 __all__ = ['Recorder', 'StopFlag', 'main', 'message_class', 'offered_qos']
@@ -172,6 +174,12 @@ class Recorder(Node):
                 self._subscribe(topic.name, topic.type, self._contract_qos(topic), True)
         if self._sim_time and not self._filter(c.CLOCK.name):
             self._subscribe(c.CLOCK.name, c.CLOCK.type, self._contract_qos(c.CLOCK), False)
+        self._tf_topics = [n for n in (tf.TF, tf.TF_STATIC) if self._filter(n)]
+        self._known |= set(self._tf_topics)  # written from the state, never subscribed to
+        self._tf_registered: set[str] = set()
+        self._tf_errors = 0
+        if self._tf_topics and not self._filter(c.STATE.name):
+            self._subscribe(c.STATE.name, c.STATE.type, self._contract_qos(c.STATE), False)
         self._plan: GatePlan | None = gate_plan(p.lockstep, [f.topic for f in self._feeds
                                                               if f.recorded])
         self._gate = StepGate()
@@ -239,6 +247,26 @@ class Recorder(Node):
                              else DurabilityPolicy.VOLATILE)
             self._subscribe(name, types[0], qos, True)
 
+    def _write_tf(self, state: bytes, log_ns: int) -> None:
+        """``/tf`` (``map -> base_link``) from one Odometry, ``/tf_static`` once, at its time."""
+        try:
+            pose = tf.odometry_transform(state)
+        except CdrError as exc:
+            self._tf_errors += 1
+            if self._tf_errors <= 3:
+                self.get_logger().warning(f'{c.STATE.name}: no tf written for a bad state: {exc}')
+            return
+        for name in self._tf_topics:
+            if name in self._tf_registered:
+                continue
+            self._writer.add_topic(name, tf.TF_TYPE, [offered_from_spec(TF_QOS[name])])
+            self._tf_registered.add(name)
+            if name == tf.TF_STATIC:
+                self._writer.write(name, tf.tf_message([tf.base_to_sonar(pose.ns)]), log_ns, pose.ns)
+        if tf.TF in self._tf_registered:
+            self._writer.write(tf.TF, tf.tf_message([pose]), log_ns, pose.ns)
+        self._written_since_flush += 1
+
     def _register(self, feed: _Feed) -> None:
         """Add the bag channel, with the QoS the topic's publishers offer now (rosbag2's
         ``offered_qos_profiles``; the contract's QoS if none is known)."""
@@ -305,6 +333,8 @@ class Recorder(Node):
             self._written_since_flush += 1
             self._ledger.note(feed.topic if participant is None
                               else f'{feed.topic}#{participant}', seq)
+        if feed.topic == c.STATE.name and self._tf_topics:
+            self._write_tf(data, log_ns)
         if self._plan is not None:
             if participant is not None:
                 key = ack_key(participant)
