@@ -8,19 +8,19 @@ every combination sees the same fields (common random numbers: a parameter's eff
 mixed with field-to-field scatter) and any row can be rebuilt alone (:func:`export_run`).
 
 The runs are cut into fixed chunks of ``chunk`` replicates, each simulated by the batch core
-(:mod:`.batch_core`) in one call; chunks go to a process pool and come back in order. The chunks
-do not depend on the number of workers, so the rows are identical for any ``workers``.
+(:mod:`.batch_core`) in one call; an executor (:mod:`.executors`: this process, a local process
+pool, a Dask cluster) runs them and they are put back in row order. The chunks do not depend on
+the engine or the number of workers, so the rows are identical for any of them.
 """
 from __future__ import annotations
 
 import csv
 import dataclasses
 import math
-import multiprocessing
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Callable, Iterator, Mapping, Sequence
+from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
@@ -31,6 +31,7 @@ from ..obstacles import compile_obstacles
 from ..runner import Simulation, compile_scenario
 from ..scenario import Scenario, resolved_mapping, scenario_from_mapping
 from .batch_core import simulate_fleet
+from .executors import Executor, local_executor
 from .fields import FieldSpec, random_field, run_generator
 from .fleet import pack
 from .sweep import Sweep, SweepError, combinations, overrides_for
@@ -157,10 +158,13 @@ def default_chunk(runs: int) -> int:
 
 
 def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int | None = None,
-              progress: Callable[[int, int], None] | None = None) -> list[dict[str, Any]]:
-    """All rows of ``plan`` in row order; ``progress(done, total)`` after each chunk.
+              progress: Callable[[int, int], None] | None = None,
+              executor: Executor | None = None) -> list[dict[str, Any]]:
+    """All rows of ``plan`` in row order; ``progress(done, total)`` as each chunk finishes.
 
-    ``workers`` > 1 uses a process pool; results do not depend on it (module docstring).
+    ``executor`` runs the chunks (:mod:`.executors`: a Dask cluster, say); by default this
+    machine, on a process pool when ``workers`` > 1. Chunks finish in any order and are put
+    back in row order, so the rows depend on neither (module docstring).
     ``chunk`` defaults to :func:`default_chunk`.
     """
     if chunk is None:
@@ -168,21 +172,19 @@ def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int | None = None,
     if chunk < 1 or workers < 1:
         raise SweepError(f'--chunk and --workers must be >= 1, got {chunk} and {workers}')
     jobs = _jobs(plan, chunk)
-    rows: list[dict[str, Any]] = []
-
-    def collect(results: Iterator[list[dict[str, Any]]]) -> None:
-        for part in results:
-            rows.extend(part)
-            if progress is not None:
-                progress(len(rows), plan.total)
-
-    if workers == 1 or len(jobs) == 1:
-        collect(map(_chunk, jobs))
-    else:
-        ctx = multiprocessing.get_context('spawn')
-        with ctx.Pool(min(workers, len(jobs))) as pool:
-            collect(pool.imap(_chunk, jobs))
-    return rows
+    if executor is None:
+        executor = local_executor(workers, len(jobs))
+    parts: list[list[dict[str, Any]] | None] = [None] * len(jobs)
+    done = 0
+    for i, part in executor.map_unordered(_chunk, jobs):
+        parts[i] = part
+        done += len(part)
+        if progress is not None:
+            progress(done, plan.total)
+    missing = [i for i, part in enumerate(parts) if part is None]
+    if missing:  # an executor's bug, never a short CSV
+        raise RuntimeError(f'{type(executor).__name__} returned no rows for chunks {missing}')
+    return [row for part in parts if part is not None for row in part]
 
 
 def write_rows(path: Path, rows: Sequence[Mapping[str, Any]], sweeps: Sequence[Sweep]) -> None:

@@ -1,7 +1,8 @@
 """``remus-sim batch``: Monte Carlo over seeded random obstacle fields and parameter sweeps.
 
-Runs the in-process batch core on all cores, writes one CSV row per run and prints a summary
-table per parameter combination. ``--export-run N FILE.yaml`` writes row N's scenario (its
+Runs the in-process batch core on all cores (or, with ``--executor dask``, on a Dask cluster:
+docs/cluster.md), writes one CSV row per run and prints a summary table per parameter
+combination; the rows are the same wherever they ran. ``--export-run N FILE.yaml`` writes row N's scenario (its
 random field included) instead, for ``remus-sim local FILE.yaml``.
 """
 from __future__ import annotations
@@ -12,6 +13,7 @@ import os
 import sys
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import yaml
 
@@ -20,6 +22,9 @@ from ..results import json_ready
 from ..scenario import require_planar
 from .common import add_scenario_arguments, check_writable, scenario_from_args
 from .errors import UsageError
+
+if TYPE_CHECKING:
+    from ..analysis.executors import Executor
 
 HELP = 'Monte Carlo over seeded random obstacle fields and parameter sweeps, to CSV and a summary'
 
@@ -37,8 +42,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='sweep a scenario field over a YAML list or START:STOP:STEP, e.g. '
                              'autopilot.avoidance.range_breakpoints=[[11,20],[15,40]] '
                              '(repeatable: Cartesian product)')
-    parser.add_argument('--workers', type=int, default=os.cpu_count() or 1,
-                        help='worker processes (default: all cores); results do not depend on it')
+    parser.add_argument('--workers', type=int, default=None,
+                        help='worker processes on this machine (default: all cores; with '
+                             '--executor dask, the local cluster\'s size); results do not depend on it')
+    parser.add_argument('--executor', choices=('local', 'dask'), default='local',
+                        help="where the chunks run: 'local' processes (default) or a Dask "
+                             "cluster ('dask', the extra remus_mission[cluster]); same results")
+    parser.add_argument('--scheduler', metavar='tcp://HOST:8786', default=None,
+                        help='with --executor dask: the scheduler to use (default: start a '
+                             'local cluster on this machine\'s cores)')
+    parser.add_argument('--scheduler-timeout', type=float, default=10.0, metavar='S',
+                        help='seconds to wait for the scheduler and its first worker (default 10)')
     parser.add_argument('--chunk', type=int, default=None,
                         help='runs simulated together by one worker call (default: a quarter of '
                              '--runs, between 100 and 1000); results do not depend on it')
@@ -56,8 +70,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def main(args: argparse.Namespace) -> int:
     from ..analysis.batch import (ProgressBar, format_summary_table, make_plan, run_batch,
                                   summarize_rows, write_rows)
+    from ..analysis.executors import ExecutorError
     from ..analysis.sweep import SweepError, parse_sweep
     try:
+        executor = _executor(args)
         field = None if args.field.strip().lower() == 'none' else parse_field(args.field)
         sweeps = [parse_sweep(s) for s in args.sweep]
         scenario = scenario_from_args(args)
@@ -72,9 +88,10 @@ def main(args: argparse.Namespace) -> int:
             check_writable(args.summary, args.force)
         progress = ProgressBar(sys.stderr) if args.progress else None
         start = time.perf_counter()
-        rows = run_batch(plan, workers=args.workers, chunk=args.chunk, progress=progress)
+        rows = run_batch(plan, workers=_workers(args), chunk=args.chunk,
+                         progress=progress, executor=executor)
         elapsed = time.perf_counter() - start
-    except (SweepError, FieldError) as exc:
+    except (SweepError, FieldError, ExecutorError) as exc:
         raise UsageError(str(exc)) from None
     write_rows(args.out, rows, plan.sweeps)
     summary = summarize_rows(rows, plan)
@@ -86,6 +103,29 @@ def main(args: argparse.Namespace) -> int:
         args.summary.write_text(json.dumps(doc, indent=1) + '\n', encoding='utf-8')
     print(json.dumps(doc) if args.json else format_summary_table(summary, plan, elapsed, steps))
     return 0
+
+
+def _workers(args: argparse.Namespace) -> int:
+    return args.workers if args.workers is not None else os.cpu_count() or 1
+
+
+def _executor(args: argparse.Namespace) -> Executor | None:
+    """The executor ``args`` ask for, checked before any work; ``None`` is the local default.
+
+    Dask itself is imported only when the chunks are submitted, and only for ``dask``.
+    """
+    from ..analysis.executors import DaskExecutor, check_timeout
+    if args.executor != 'dask':
+        if args.scheduler is not None:
+            raise UsageError('--scheduler needs --executor dask')
+        return None
+    if args.scheduler is not None and args.workers is not None:
+        raise UsageError('--workers sets the size of a local cluster; with --scheduler the '
+                         "workers are the cluster's own (start them with dask worker)")
+    if args.workers is not None and args.workers < 1:
+        raise UsageError(f'--workers must be >= 1, got {args.workers}')
+    return DaskExecutor(scheduler=args.scheduler, workers=args.workers,
+                        timeout=check_timeout(args.scheduler_timeout))
 
 
 def _export(args: argparse.Namespace, plan: object) -> int:
