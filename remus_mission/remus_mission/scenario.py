@@ -283,6 +283,10 @@ def _refuse_3d_keys(spec: ScenarioFile, shapes: list[tuple[int, str, Shape]], se
 
 def _check_vertical(s: Scenario, source: str) -> None:
     """The blocks a 3-D scenario needs, the seabed's coverage, depths above it, speeds in range."""
+    for block in ('detection', 'measurement', 'clutter', 'occlusion'):
+        if getattr(s.sonar, block).enabled:
+            raise ConfigError(source, f'sonar.{block}.enabled', 'the realistic sonar is planar so '
+                              'far (docs/sonar-realism.md); switch it off in a vertical scenario')
     if s.vehicle.diving is None or s.vehicle.surge is None:
         raise ConfigError(source, 'vehicle.diving' if s.vehicle.diving is None else 'vehicle.surge',
                           'vertical: true needs the vehicle\'s diving and surge blocks')

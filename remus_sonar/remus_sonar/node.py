@@ -32,7 +32,7 @@ from remus_msgs_py.ros.state_input import StateInput
 from sensor_msgs.msg import LaserScan, PointCloud2
 
 from .gated3d import NOT_QUIET, Fan3D, compile_fan3d, gated_ping
-from .sonar import NO_QUIET_ZONE, Sonar, SonarParams, default_sonar_data, ping_quiet
+from .sonar import NO_QUIET_ZONE, Sonar, SonarParams, default_sonar_data, ping_quiet, ping_real
 from .world import seabed_from_mapping
 
 __all__ = ['SonarNode', 'main']
@@ -48,7 +48,8 @@ class SonarNode(Node):
         super().__init__('remus_sonar')
         source = f'ROS parameters of {self.get_fully_qualified_name()}'
         params = build(SonarParams, declare_mapping(self, default_sonar_data(), 'sonar'), source, 'sonar')
-        obs = declare_mapping(self, {'north': [], 'east': [], 'depth': []}, 'obstacles')
+        obs = declare_mapping(self, {'north': [], 'east': [], 'depth': [], 'target_strength': []},
+                              'obstacles')
         north = np.asarray(obs['north'], dtype=np.float64)
         east = np.asarray(obs['east'], dtype=np.float64)
         if north.shape != east.shape:
@@ -56,7 +57,7 @@ class SonarNode(Node):
                               f'{north.size} and {east.size}')
         opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0,
                                       'skip_unsubscribed': True, 'vertical': False, 'seabed': '',
-                                      'reach': 0.0}, '')
+                                      'reach': 0.0, 'seed': 0, 'dt': 0.0}, '')
         self.skip_unsubscribed = bool(opts['skip_unsubscribed'])
         self.increment = math.radians(float(opts['scan_increment_deg']))
         self.fan: Fan3D | None = None
@@ -64,7 +65,17 @@ class SonarNode(Node):
             self.fan = self.compile_fan(params, north, east, obs['depth'], opts, source)
             self.sonar = self.fan.sonar.planar
         else:
-            self.sonar = Sonar.from_params(params, np.column_stack([north, east]))
+            ts = np.asarray(obs['target_strength'], dtype=np.float64) if obs['target_strength'] else None
+            if ts is not None and ts.shape != north.shape:
+                raise ConfigError(source, 'obstacles.target_strength', f'expected one per point '
+                                  f'({north.size}), got {ts.size}')
+            self.sonar = Sonar.from_params(params, np.column_stack([north, east]), target_strength=ts)
+        self.real = params.realism.enabled  # the realistic sonar: draws keyed on seed and step
+        self.seed, self.dt = int(opts['seed']), float(opts['dt'])
+        if self.real and (self.fan is not None or not self.dt > 0.0):
+            raise ConfigError(source, 'dt' if self.fan is None else 'vertical',
+                              'the realistic sonar needs dt > 0 (its draws are keyed on the step) '
+                              'and a planar run')
         self.quiet3d = NOT_QUIET
         self.half_fov = self.sonar.half_fov if params.apply_field_of_view else None
         self.quiet = NO_QUIET_ZONE            # what the last empty ping proved (sonar.QuietZone)
@@ -110,13 +121,17 @@ class SonarNode(Node):
             self.bad.drop(older_state(ns, self.last.ns))
         elif kind == 'new' and ping_due(t, self.next_ping):
             self.next_ping = t + self.sonar.ping_period
-            self.last = Answered(ns, self.ping_at(ns, x[0], x[1], x[2]) if self.fan is None
+            self.last = Answered(ns, self.ping_at(t, ns, x[0], x[1], x[2]) if self.fan is None
                                  else self.ping3d_at(ns, x))
 
-    def ping_at(self, ns: int, north: float, east: float, psi: float) -> Pinged:
+    def ping_at(self, t: float, ns: int, north: float, east: float, psi: float) -> Pinged:
         """Ping, publish the PointCloud2 (first: the autopilot waits for it), then the LaserScan
         when someone listens (always without ``skip_unsubscribed``); both stamped ``ns``."""
-        contacts, self.quiet = ping_quiet(self.sonar, self.quiet, north, east, psi)
+        if self.real:  # step i of t = i dt, as the runner keys it (remus_sonar.draws)
+            contacts, self.quiet = ping_real(self.sonar, self.quiet, north, east, psi, self.seed,
+                                             round(t / self.dt))
+        else:
+            contacts, self.quiet = ping_quiet(self.sonar, self.quiet, north, east, psi)
         points = pointcloud_cdr(ns, contacts.range, contacts.bearing)
         self.points_pub.publish(points)
         scan = None

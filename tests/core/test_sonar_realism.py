@@ -222,3 +222,9 @@ def test_the_runners_shorter_reach_gives_the_full_pings_trajectory():
     assert sim.sonar_reach < s.sonar.max_range  # the relevance range plus the noise's reach
     full = dataclasses.replace(sim, sonar_reach=s.sonar.max_range)
     assert np.array_equal(run(sim).data, run(full).data)
+
+
+def test_a_vertical_scenario_with_the_realistic_sonar_is_refused_naming_the_block(capsys):
+    code = cli_main(['local', 'depth_change', '--set', 'sonar.clutter.enabled=true'])
+    err = capsys.readouterr().err
+    assert code == 2 and 'sonar.clutter.enabled' in err and 'planar so far' in err

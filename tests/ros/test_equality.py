@@ -13,8 +13,10 @@ its bag's ``remus-sim metrics`` gives ``remus-sim local``'s summary.
 """
 from __future__ import annotations
 
+import dataclasses
 import json
 import subprocess
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -136,3 +138,22 @@ def _assert_bag_metrics_equal(bag, local):
     doc = json.loads(buf.getvalue())
     assert doc.pop('source') == str(bag)
     assert doc == json.loads(json.dumps(json_ready(local)))
+
+
+def test_the_realistic_sonar_through_the_nodes_equals_the_runner_for_its_seed(tmp_path):
+    """Every draw is keyed on (seed, step, point), so the sonar node's full-range pings give the
+    runner's trajectory to the bit; another seed gives another one (issue 12)."""
+    path = Path(__file__).parent / 'data' / 'realistic_sonar.yaml'
+    proc = subprocess.run(sim_command('run', str(path), '--no-record', '--json', '--run-dir',
+                                      str(tmp_path / 'run')),
+                          capture_output=True, text=True, env=sim_env(), timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr
+    s = load_scenario(path)
+    log = run(compile_scenario(s))
+    cols = read_csv(tmp_path / 'run' / 'trajectory.csv')
+    got = np.column_stack([cols[c] for c in COLUMNS])
+    np.testing.assert_array_equal(got, log.data)
+    other = run(compile_scenario(dataclasses.replace(s, seed=12)))
+    assert other.data.shape != log.data.shape or not np.array_equal(other.data, log.data)
+    params = yaml.safe_load((tmp_path / 'run' / 'sonar.params.yaml').read_text())['/**']['ros__parameters']
+    assert params['seed'] == 11 and params['obstacles.target_strength'][0] == -25.0

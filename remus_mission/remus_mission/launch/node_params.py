@@ -10,6 +10,7 @@ import json
 from pathlib import Path
 from typing import Any, Literal, Sequence
 
+import numpy as np
 import yaml
 
 from remus_msgs_py.paramfile import params_file
@@ -86,6 +87,11 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
     }
     if s.vertical:
         _add_vertical(s, out)
+    if s.sonar.realism.enabled:  # its draws are keyed on the seed and the step t / dt
+        ts = np.where(np.isnan(s.point_target_strength), s.sonar.detection.target_strength,
+                      s.point_target_strength)
+        out['sonar'].update(seed=s.seed, dt=s.dt)
+        out['sonar']['obstacles']['target_strength'] = [float(v) for v in ts]
     return out
 
 
