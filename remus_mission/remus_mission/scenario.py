@@ -337,12 +337,22 @@ def _absolute_grid(seabed: Any, base_dir: Path | None) -> Mapping[str, Any] | No
 
 
 def require_planar(s: Scenario, command: str) -> None:
-    """Refuse a 3-D scenario where only the planar path exists yet (``remus-sim run``, ``batch``):
-    one ConfigError naming the scenario file and ``vertical``."""
+    """Refuse a 3-D scenario where only the planar path exists yet (``remus-sim batch``): one
+    ConfigError naming the scenario file and ``vertical``."""
     if s.vertical:
         raise ConfigError(s.source, 'vertical', f'3-D scenarios are not supported by remus-sim '
-                          f'{command} yet (the ROS nodes, recorder and batch core are planar); '
-                          'run it in-process with remus-sim local')
+                          f'{command} yet (the batch core is planar); run them with remus-sim '
+                          'local, run or run-batch')
+
+
+def require_ideal_sonar(s: Scenario, command: str) -> None:
+    """Refuse the realistic sonar where only the ideal one exists yet (``remus-sim batch``: the
+    vectorised core): one ConfigError naming the first block switched on."""
+    for block in ('detection', 'measurement', 'clutter', 'occlusion'):
+        if getattr(s.sonar, block).enabled:
+            raise ConfigError(s.source, f'sonar.{block}.enabled', f'the realistic sonar is not in '
+                              f'remus-sim {command} yet (its vectorised core is the ideal sonar); '
+                              'run it with remus-sim local, run or run-batch')
 
 
 def _check_legs(spec: ScenarioFile, source: str) -> None:
