@@ -21,9 +21,12 @@ the clock.
 """
 from __future__ import annotations
 
+import json
 import math
+import os
 import time
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, Literal, NoReturn
 
 from rclpy.node import Node
@@ -39,7 +42,8 @@ from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
 from remus_msgs_py.params import build, to_mapping
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from rclpy.time import Time
 from geometry_msgs.msg import PoseStamped
 from nav_msgs.msg import Odometry
 from rosgraph_msgs.msg import Clock
@@ -48,6 +52,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
 
 from .diving import DivingState
+from .health import RealtimeHealth, flat
 from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
 from .params import DynamicsParams, VehicleParams, default_vehicle_data
@@ -114,6 +119,11 @@ class RunParams:
     clock_period: float = 0.0
     skip_unsubscribed: bool = True
     vertical: bool = False
+    run_dir: str = ''
+    """Realtime: the folder ``realtime.json`` (:meth:`RealtimeHealth.summary`) is written to
+    when the mission ends and when the node stops; empty: not written."""
+    diagnostics_period: float = 1.0
+    """[s, wall] between realtime ``/diagnostics`` messages."""
 
     def __post_init__(self) -> None:
         if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
@@ -193,11 +203,19 @@ class DynamicsNode(Node):
         self.last_send = now
         self.delta = 0.0  # realtime: last rudder (zero-order hold)
         self.delta_ns = -1
+        self.dt_ns = c.stamp_ns(self.p.dt)
         self.held = {STERN_ANSWER: (0.0, -1), SPEED_ANSWER: (vehicle.speed, -1)}  # realtime, 3-D
         self.last_rudder_at = now
         self.next_tick = now
         self.ticked = False
         self.bad = BadMessages(self.get_logger())
+        self.health: RealtimeHealth | None = None
+        self.health_written = False
+        if self.p.mode == 'realtime':  # issue 13: how well the loop keeps up, step by step
+            self.health = RealtimeHealth(self.p.dt / self.p.rate)
+            self.diag_pub = self.create_publisher(DiagnosticArray, c.DIAGNOSTICS.name,
+                                                  topic_profile(c.DIAGNOSTICS))
+            self.diag_at = now
         self.get_logger().info(
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'
             + (', 3-D (vertical)' if self.vertical else '')
@@ -231,6 +249,8 @@ class DynamicsNode(Node):
             if not skip or self.pose_pub.get_subscription_count():
                 self.pose_pub.publish(pose3d_cdr(ns, x3))
             self.last_send = time.monotonic()
+            if self.health is not None:
+                self.health.published(self.step, self.last_send)
             return
         self.ned_pub.publish(state_ned_cdr(t, self.x))
         if not skip or self.odom_pub.get_subscription_count():
@@ -238,6 +258,8 @@ class DynamicsNode(Node):
         if not skip or self.pose_pub.get_subscription_count():
             self.pose_pub.publish(pose_cdr(ns, self.x))
         self.last_send = time.monotonic()
+        if self.health is not None:
+            self.health.published(self.step, self.last_send)
 
     @staticmethod
     def state3d(plant: Plant3D) -> tuple[float, ...]:
@@ -264,9 +286,15 @@ class DynamicsNode(Node):
             if ns > newest:  # answers a state not published yet: would hide every later rudder
                 self.bad.drop(ConvertError(f'{c.RUDDER.name}: stamped t={ns / 1e9} s, after the '
                                            f'newest state (t={newest / 1e9} s)'))
+                if self.health is not None:
+                    self.health.dropped_command()
                 return
             if ns >= self.delta_ns:
                 self.delta, self.delta_ns = delta, ns
+            elif self.health is not None:
+                self.health.late_command()
+            if self.health is not None:
+                self.health.answered(round(ns / self.dt_ns), time.monotonic())
             self.last_rudder_at = time.monotonic()
             return
         if self.awaiting is not None:
@@ -317,6 +345,7 @@ class DynamicsNode(Node):
         state = status_from_msg(msg).get('state', '')
         if state in ('complete', 'aborted') and not self.stopped:
             self.stopped = True
+            self.report_health(final=True)
             self.get_logger().info(f'mission {msg.message} at t={self.t()} s; stopped stepping'
                                    + (f'; waited {self.held_by_lagging} times for '
                                       f'{sorted(self.lagging_names)} to catch up'
@@ -396,14 +425,51 @@ class DynamicsNode(Node):
         if not self.awaiting.done and now - self.last_send > self.p.lockstep.resend_period:
             self.publish_state()  # (a lagging peer behind is working through its queue: no resend)
 
+    def report_health(self, final: bool = False) -> None:
+        """Realtime: ``/diagnostics`` now; ``final`` (the mission ended, or the node stops before
+        it did): also ``realtime.json`` in the run folder (if given), once, so it is the last
+        ``/diagnostics`` the recorder took."""
+        if self.health is None or (final and self.health_written):
+            return
+        summary = self.health.summary()
+        msg = DiagnosticArray()
+        msg.header.stamp = Time(nanoseconds=c.stamp_ns(self.t())).to_msg()
+        status = DiagnosticStatus(level=bytes([self.health.level()]), name=c.HEALTH_STATUS,
+                                  message=(f"lateness p99 {summary['lateness_ms']['p99'] or 0:.2f} ms, "
+                                           f"{summary['held_steps']} held, {summary['late_steps']} late "
+                                           f"of {summary['steps']} steps"),
+                                  hardware_id='remus-sim')
+        status.values = [KeyValue(key=k, value=v) for k, v in flat(summary)]
+        msg.status = [status]
+        self.diag_pub.publish(msg)
+        self.diag_at = time.monotonic()
+        if final and self.p.run_dir:
+            self.health_written = True
+            path = Path(self.p.run_dir) / 'realtime.json'
+            tmp = path.with_suffix('.json.tmp')
+            tmp.write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
+            os.replace(tmp, path)
+
+    def destroy_node(self) -> None:
+        try:
+            self.report_health(final=True)  # a run that ended before its mission did
+        except Exception:  # noqa: BLE001 - a publish after Ctrl-C shut the context down
+            pass
+        super().destroy_node()
+
     def realtime_tick(self, now: float) -> None:
         """Realtime: the first tick publishes the initial state, every later one integrates first."""
         if now - self.last_rudder_at > self.p.silence_timeout:
             raise NodeExit(3, f'no rudder command on {self.rudder_sub.topic_name} for '
                               f'{now - self.last_rudder_at:.1f} s (is remus-autopilot running?)')
+        if self.health is not None and now - self.diag_at >= self.p.diagnostics_period:
+            self.report_health()
         if now < self.next_tick:
             return
         if self.ticked:
+            if self.health is not None and self.step < self.steps:
+                self.health.integrated(self.step, now, self.next_tick,
+                                       None if self.delta_ns < 0 else round(self.delta_ns / self.dt_ns))
             if self.step >= self.steps:
                 self.stopped = True
                 self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')

@@ -21,9 +21,9 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = [
-    'CdrError', 'Field', 'FixedCloud', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
+    'CdrError', 'DiagnosticStatusView', 'Field', 'FixedCloud', 'JointStateView', 'PointCloudView', 'clock', 'float64_array',
     'header', 'joint_state', 'laser_scan', 'odometry', 'point_cloud', 'pose_stamped',
-    'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud', 'read_twist_stamped',
+    'read_diagnostic_array', 'read_float64_array', 'read_header', 'read_joint_state', 'read_point_cloud', 'read_twist_stamped',
     'twist_stamped',
 ]
 
@@ -339,3 +339,28 @@ def read_point_cloud(data: bytes) -> PointCloudView:
     dense = r.take('?', 1, 1)[0]
     return PointCloudView(ns, frame, height, width, fields, bool(bigendian), point_step, row_step, raw,
                           bool(dense))
+
+
+class DiagnosticStatusView(NamedTuple):
+    """One ``diagnostic_msgs/msg/DiagnosticStatus`` of a DiagnosticArray, read from CDR."""
+
+    level: int
+    name: str
+    message: str
+    hardware_id: str
+    values: tuple[tuple[str, str], ...]
+
+
+def read_diagnostic_array(data: bytes) -> tuple[int, list[DiagnosticStatusView]]:
+    """``(stamp ns, statuses)`` of a ``diagnostic_msgs/msg/DiagnosticArray``'s CDR bytes (the
+    realtime health the dynamics puts on ``/diagnostics``); CdrError naming the offset."""
+    r = _Reader(data, 'diagnostic_msgs/msg/DiagnosticArray')
+    ns = r.stamp()
+    r.string()  # frame_id
+    statuses = []
+    for _ in range(r.u32()):
+        (level,) = r.take('B', 1, 1)
+        name, message, hardware_id = r.string(), r.string(), r.string()
+        values = tuple((r.string(), r.string()) for _ in range(r.u32()))
+        statuses.append(DiagnosticStatusView(level, name, message, hardware_id, values))
+    return ns, statuses

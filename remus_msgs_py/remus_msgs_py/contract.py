@@ -16,7 +16,7 @@ from typing import Literal, NamedTuple
 
 __all__ = [
     'ACK', 'CLOCK', 'DEBUG', 'DEBUG3D_FIELDS', 'DEBUG_FIELDS', 'DebugValues', 'DebugValues3D',
-    'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
+    'DIAGNOSTICS', 'HEALTH_STATUS', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
     'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
@@ -181,6 +181,14 @@ STATUS = Topic('/remus/mission/status', 'diagnostic_msgs/msg/DiagnosticStatus', 
                'remus-mission', 'Mission progress: published on every change; values STATUS_KEYS; '
                'level OK while running/complete, ERROR when aborted. The dynamics stops stepping '
                'on complete or aborted; the launcher stops the run.')
+HEALTH_STATUS = 'remus_dynamics: realtime'
+"""The name of the realtime health's DiagnosticStatus on :data:`DIAGNOSTICS`."""
+DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', STREAM, '', 'remus-dynamics',
+                    'Realtime runs only (the ROS convention for health): about once a wall second, '
+                    "one DiagnosticStatus named 'remus_dynamics: realtime' whose values are the "
+                    'flattened realtime summary (lateness_ms.p50/p99/max, command_age_ms.*, '
+                    'command_age_steps.*, held_steps, late_steps, late_commands, dropped_commands, '
+                    'steps); level WARN past 1 % late or 10 % held steps. Stamp = simulation time.')
 POINTS = Topic('/remus/sonar/points', 'sensor_msgs/msg/PointCloud2', STREAM, FRAME_SONAR, 'remus-sonar',
                'Detected points of one ping (fields POINT_FIELDS), height 1, dense; stamp = the state pinged.')
 SCAN = Topic('/remus/sonar/scan', 'sensor_msgs/msg/LaserScan', STREAM, FRAME_SONAR, 'remus-sonar',
@@ -209,7 +217,7 @@ SPEED_COMMAND = Topic('/remus/speed_command', 'geometry_msgs/msg/TwistStamped', 
                       'propeller thrust (feed-forward). Stamp = the state it answers.')
 
 TOPICS: tuple[Topic, ...] = (CLOCK, STATE, STATE_NED, POSE, PATH, OBSTACLES, STATUS, POINTS, SCAN,
-                             RUDDER, DEBUG, ACK)
+                             RUDDER, DEBUG, ACK, DIAGNOSTICS)
 """Every contract topic of a planar run (what a recorder records)."""
 TOPICS3D: tuple[Topic, ...] = (STERN_PLANE, SPEED_COMMAND)
 """The topics only a 3-D (``vertical``) run adds to :data:`TOPICS`; a planar run has none of them."""

@@ -17,12 +17,13 @@ as the mission node joins them (:func:`~remus_mission.runner3d.table3d_from_mess
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Sequence
+from typing import Any, Sequence
 
 import numpy as np
 
-from remus_msgs_py.cdr import CdrError, read_float64_array
-from remus_msgs_py.contract import (DEBUG, DEBUG3D_FIELDS, DEBUG_FIELDS, STATE_NED, STATE_NED3D_FIELDS,
+from remus_dynamics.health import unflat
+from remus_msgs_py.cdr import CdrError, read_diagnostic_array, read_float64_array
+from remus_msgs_py.contract import (DEBUG, DEBUG3D_FIELDS, DIAGNOSTICS, HEALTH_STATUS, DEBUG_FIELDS, STATE_NED, STATE_NED3D_FIELDS,
                                     STATE_NED_FIELDS, stamp_ns)
 
 from ..runner import COLUMNS
@@ -30,7 +31,7 @@ from ..runner3d import COLUMNS3D, table3d_from_messages
 from ..scenario import Scenario
 from .runbase import Run, RunLoadError, scenario_from_yaml_text
 
-__all__ = ['load_bag_run']
+__all__ = ['load_bag_run', 'realtime_health']
 
 
 def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
@@ -67,6 +68,24 @@ def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
     if not stamps:
         raise RunLoadError(f'{path}: no state on {STATE_NED.name} has an answer on {DEBUG.name}')
     return _assemble(path, scenario, [states[s] for s in stamps], [answers[s] for s in stamps])
+
+
+def realtime_health(path: Path) -> dict[str, Any] | None:
+    """The realtime health of a recorded realtime run: the last ``/diagnostics`` status the
+    dynamics published (``contract.HEALTH_STATUS``), as its summary; None if the bag has none
+    (a lockstep run, or a recording without ``/diagnostics``)."""
+    from ..recording.bag import BagError, iter_raw
+    last = None
+    try:
+        for msg in iter_raw(path, [DIAGNOSTICS.name]):
+            try:
+                _, statuses = read_diagnostic_array(msg.data)
+            except CdrError as exc:
+                raise RunLoadError(f'{path}: {msg.topic}: {exc}') from None
+            last = next((s for s in statuses if s.name == HEALTH_STATUS), last)
+    except BagError as exc:
+        raise RunLoadError(str(exc)) from None
+    return None if last is None else unflat(last.values)
 
 
 def _assemble(path: Path, scenario: Scenario, states: list[Sequence[float]],

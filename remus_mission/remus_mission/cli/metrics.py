@@ -42,11 +42,39 @@ def main(args: argparse.Namespace) -> int:
     if run.scenario.vertical:
         return _main3d(args, run)
     m = run_metrics(run)
+    health = _realtime(args.run)
     if args.json:
-        print(json.dumps(metrics_document(run, m)))
+        doc = metrics_document(run, m)
+        if health is not None:
+            doc['realtime'] = health
+        print(json.dumps(doc))
     else:
-        print(format_metrics(run, m))
+        print(format_metrics(run, m) + ('' if health is None else '\n' + format_realtime(health)))
     return 0
+
+
+def _realtime(path: Path) -> dict | None:
+    """A realtime bag's health (issue 13), None for a CSV or a bag without it."""
+    from ..analysis.bagrun import realtime_health
+    if Path(path).suffix != '.mcap':
+        return None
+    try:
+        return realtime_health(Path(path))
+    except RunLoadError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def format_realtime(h: dict) -> str:
+    """The realtime health as the text report's last lines."""
+    def ms(key: str) -> str:
+        v = h.get(key) or {}
+        return ' / '.join('-' if v.get(k) is None else f'{v[k]:.2f}' for k in ('p50', 'p99', 'max'))
+    return (f"realtime:      {h.get('steps')} steps at {h.get('period_ms', 0):.2f} ms each\n"
+            f"  lateness p50/p99/max:       {ms('lateness_ms')} ms\n"
+            f"  command age p50/p99/max:    {ms('command_age_ms')} ms\n"
+            f"  answer latency p50/p99/max: {ms('answer_latency_ms')} ms\n"
+            f"  held steps {h.get('held_steps')}, late steps {h.get('late_steps')}, "
+            f"late commands {h.get('late_commands')}, dropped {h.get('dropped_commands')}")
 
 
 def _main3d(args: argparse.Namespace, run: Run) -> int:

@@ -65,6 +65,7 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
             'vehicle': vehicle, 'dynamics': to_mapping(s.dynamics),
             'dt': s.dt, 'duration': s.duration, 'mode': mode, 'rate': rate, 'clock_period': clock_period,
             'silence_timeout': timeout, 'skip_unsubscribed': set(participants) <= {'mission'},
+            'run_dir': str(run_dir) if mode == 'realtime' else '',  # realtime.json (issue 13)
             'start': _planar_start(s), 'current': to_mapping(s.current),
             'lockstep': {'participants': list(participants), 'lagging': list(lagging[0]),
                          'lag': lagging[1], 'timeout': timeout,
