@@ -143,6 +143,28 @@ def test_a_realtime_run_at_20x_is_recorded_completely(realtime_run):
     check_complete(realtime_run / 'rt.mcap', run_dir)
 
 
+def test_a_realtime_run_reports_its_health_in_its_folder_on_diagnostics_and_in_metrics(realtime_run):
+    """issue 13: the dynamics' realtime.json, the last /diagnostics the recorder took and
+    `remus-sim metrics` of the bag are one and the same summary of every integrated step."""
+    run_dir = realtime_run / 'realtime'
+    health = json.loads((run_dir / 'realtime.json').read_text())
+    states = json.loads((run_dir / 'mission.json').read_text())['states']
+    assert states - 1 <= health['steps'] <= states + 2  # a few past the end, until stopped
+    assert health['period_ms'] == pytest.approx(DT / 20 * 1e3)
+    for key in ('lateness_ms', 'command_age_ms', 'answer_latency_ms'):
+        assert set(health[key]) == {'p50', 'p99', 'max'}
+        assert 0 <= health[key]['p50'] <= health[key]['p99'] <= health[key]['max'], key
+    assert health['command_age_ms']['p50'] >= health['answer_latency_ms']['p50']  # + the tick's wait
+    assert 0 <= health['held_steps'] <= health['steps'] and health['dropped_commands'] == 0
+    counts = {t.name: t.message_count for t in bag_info(realtime_run / 'rt.mcap').topics}
+    assert counts[c.DIAGNOSTICS.name] >= 1
+    proc = sim('metrics', str(realtime_run / 'rt.mcap'), '--json')
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)['realtime'] == health
+    text = sim('metrics', str(realtime_run / 'rt.mcap')).stdout
+    assert 'answer latency p50/p99/max' in text and f"held steps {health['held_steps']}" in text
+
+
 # --no-record starting no recorder: tests/launch/test_plan.py (the plan) and the --no-record runs
 # of tests/ros/test_paths.py (no bag, no recorder log, no recorder exit code)
 
