@@ -10,6 +10,8 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        # ros2 launch remus_mission sim.launch.py (docs/ros2-launch.md)
+        ('share/' + package_name + '/launch', ['launch/sim.launch.py']),
     ],
     package_data={'remus_mission': ['data/*.yaml', 'scenarios/*.yaml', 'scenarios/*.asc']},
     install_requires=['numpy', 'pyyaml', 'mcap', 'remus_msgs_py', 'remus_dynamics', 'remus_sonar', 'remus_autopilot'],
