@@ -7,6 +7,9 @@ local`` (the same JSON with ``--json``). Everything goes into the run folder. Ea
 from this command, which imports the nodes once (``--spawn fork``, the default: a run starts
 about a second sooner); ``--spawn exec`` starts each node's console script as an interpreter of
 its own. Either way each node is its own process, session and log (docs/performance.md).
+``--prefix NODE:CMD`` starts one process as ``CMD <its command>`` (as ros2 launch's ``prefix``),
+e.g. in another network namespace; with ``--discovery-range subnet`` the nodes find each other
+across hosts (docs/two-hosts.md).
 
 Exit codes: 0 mission completed without collision; 1 mission not completed or collision;
 3 a process failed (the tail of its log is printed); 130 interrupted; 2 bad input.
@@ -19,6 +22,7 @@ import importlib.util
 import json
 import math
 import os
+import shlex
 import signal
 import sys
 from pathlib import Path
@@ -69,6 +73,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'node (default; each still its own process, session and log); exec: '
                              'start each node\'s console script as its own interpreter, as before '
                              '(docs/performance.md)')
+    parser.add_argument('--prefix', action='append', default=[], metavar='NODE:CMD',
+                        help='start NODE (a node, recorder or foxglove) as CMD followed by its usual '
+                             'command, exec\'d, never forked (repeatable), e.g. '
+                             '"sonar:ip netns exec host_b" or "recorder:nice -n 10"')
+    parser.add_argument('--discovery-range', choices=('localhost', 'subnet'), default='localhost',
+                        help='ROS_AUTOMATIC_DISCOVERY_RANGE of every node: localhost (default: runs '
+                             'never see another host) or subnet, for nodes on other hosts; '
+                             'ROS_STATIC_PEERS and FASTDDS_BUILTIN_TRANSPORTS are passed on '
+                             '(docs/two-hosts.md)')
     parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
                         help='fail the run after S wall-clock seconds')
     parser.add_argument('--remap', action='append', default=[], metavar='NODE:FROM:=TO',
@@ -119,6 +132,7 @@ def main(args: argparse.Namespace) -> int:
         raise UsageError(f'--clock-period must be >= 0 s, got {args.clock_period}')
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
+    prefix = _prefixes(args)
     with contextlib.ExitStack() as claims:  # the CPU and domain claims, released however this ends
         cpus = _pinning(args, claims)  # (a bad --cpu fails before the run folder is made)
         try:
@@ -140,7 +154,8 @@ def main(args: argparse.Namespace) -> int:
                        rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
                        cpus=cpus, wall_limit=args.wall_limit,
                        node_args=_node_args(args), clock_period=args.clock_period,
-                       spawn=args.spawn)
+                       spawn=args.spawn, prefix=prefix,
+                       discovery_range='SUBNET' if args.discovery_range == 'subnet' else 'LOCALHOST')
         tty = sys.stderr.isatty()
         if not args.json:
             print(f'run folder {run_dir} (ROS domain {lock.domain_id}, {args.mode}'
@@ -153,6 +168,7 @@ def main(args: argparse.Namespace) -> int:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
                 'rate': args.rate, 'cpus': list(cpus) if cpus else None, 'wall': result.wall,
+                'discovery_range': args.discovery_range, 'prefix': {k: shlex.join(v) for k, v in prefix.items()},
                 'exit_codes': result.exit_codes,
                 'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
     for warning in result.warnings:
@@ -201,6 +217,19 @@ def _node_args(args: argparse.Namespace) -> dict[str, tuple[str, ...]]:
     """``--remap`` / ``--param`` as extra ``--ros-args`` per node (:func:`..launch.node_params.node_args`)."""
     try:
         return node_args(args.remap, args.param)
+    except ValueError as exc:
+        raise UsageError(str(exc)) from None
+
+
+def _prefixes(args: argparse.Namespace) -> dict[str, tuple[str, ...]]:
+    """``--prefix`` by process name (:func:`..launch.orchestrate.parse_prefixes`), checked against
+    the processes this run starts."""
+    from ..launch.orchestrate import parse_prefixes
+    started = [n for n in NODE_NAMES if not getattr(args, f'no_{n}')]
+    started += [] if args.no_record else ['recorder']
+    started += [] if args.foxglove is None else ['foxglove']
+    try:
+        return parse_prefixes(args.prefix, started)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
 

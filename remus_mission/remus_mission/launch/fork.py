@@ -8,7 +8,9 @@ no other inherited descriptor (the launcher's lock files stay the launcher's), d
 handlers, the run's environment, ``sys.argv`` as the script gets it, ``comm`` set to the script's
 name (``ps -o comm``, ``top``), unbuffered stdio as with ``PYTHONUNBUFFERED=1``; it calls the
 script's ``main`` as ``sys.exit(main())`` does and ends with ``os._exit``, never returning
-into the launcher. Its exit code comes back through ``waitpid`` (:class:`Forked`).
+into the launcher. Its exit code comes back through ``waitpid`` (:class:`Forked`). A process
+run under a ``--prefix`` command (``ip netns exec ...``) is never forked: the prefix has to be
+what runs, so the launcher execs it (:func:`.orchestrate.launch_specs`).
 
 Fork safety: the launcher forks with one Python thread and before any ``rclpy.init``. Loading
 rclpy starts two native LTTng-UST listener threads (its tracepoints); they are parked around

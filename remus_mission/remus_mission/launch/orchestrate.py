@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import json
 import os
+import shlex
 import shutil
 import sys
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any, Callable, Literal
+from typing import Any, Callable, Collection, Literal, Sequence
 
 import yaml
 
@@ -24,13 +25,16 @@ from ..results import read_csv, summarize_columns, summarize_columns3d
 from ..scenario import Scenario, resolved_mapping
 from .fork import console_main, preload, warm
 from .node_params import NODE_NAMES, node_parameters, write_params_files
-from .procs import Child, EventLog, ProcessSpec, child_env, pin, start, stop_all, tail
+from .procs import Child, DiscoveryRange, EventLog, ProcessSpec, child_env, pin, start, stop_all, tail
 
 __all__ = ['CLOCK_PERIOD', 'RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs',
            'run_clock_period', 'summarize_run']
 
 Mode = Literal['lockstep', 'realtime']
 Spawn = Literal['exec', 'fork']
+
+PREFIXABLE = (*NODE_NAMES, 'recorder', 'foxglove')
+"""The processes of a ``remus-sim run`` that ``--prefix NODE:CMD`` may name."""
 
 CLOCK_PERIOD: dict[Mode, float] = {'lockstep': 1.0, 'realtime': 0.0}
 """Default simulated seconds between /clock messages (0: every step). In lockstep every node
@@ -49,7 +53,10 @@ class RunPlan:
     ``fork`` forks the suite's console scripts (remus-dynamics ... remus-recorder) from this
     process, which imports their modules once (:mod:`.fork`), and execs any other command.
     ``stop_deadlines`` [s]: how long each child gets after SIGINT, then after SIGTERM, at the end
-    (:func:`~.procs.stop_all`), before SIGKILL."""
+    (:func:`~.procs.stop_all`), before SIGKILL. ``prefix``: by process name, a command that
+    process is started under as ``CMD <its argv>`` (:func:`launch_specs`; always exec'd, never
+    forked), e.g. ``ip netns exec host_b``. ``discovery_range``: every child's
+    ``ROS_AUTOMATIC_DISCOVERY_RANGE`` (:func:`~.procs.child_env`)."""
 
     scenario: Scenario
     run_dir: Path
@@ -65,6 +72,8 @@ class RunPlan:
     clock_period: float | None = None
     spawn: Spawn = 'exec'
     stop_deadlines: tuple[float, float] = (5.0, 3.0)
+    prefix: dict[str, tuple[str, ...]] = field(default_factory=dict)
+    discovery_range: DiscoveryRange = 'LOCALHOST'
 
 
 @dataclass(frozen=True)
@@ -151,11 +160,47 @@ def node_specs(plan: RunPlan) -> list[ProcessSpec]:
             for n in order]
 
 
-def forked_mains(specs: list[ProcessSpec]) -> dict[str, str]:
+def parse_prefixes(items: Sequence[str], started: Collection[str]) -> dict[str, tuple[str, ...]]:
+    """``NODE:CMD`` items (``--prefix``) as the command each process is started under, by name;
+    ValueError naming the item when NODE is not one of :data:`PREFIXABLE`, is not in
+    ``started`` (the processes this run starts), is given twice, or CMD is empty or not found."""
+    out: dict[str, tuple[str, ...]] = {}
+    for item in items:
+        name, sep, cmd = item.partition(':')
+        if not sep or name not in PREFIXABLE:
+            raise ValueError(f"--prefix {item!r}: expected NODE:CMD with NODE one of {', '.join(PREFIXABLE)}")
+        if name not in started:
+            raise ValueError(f'--prefix {item!r}: this run does not start the {name}')
+        if name in out:
+            raise ValueError(f'--prefix {item!r}: a second prefix for the {name}')
+        try:
+            argv = tuple(shlex.split(cmd))
+        except ValueError as exc:
+            raise ValueError(f'--prefix {item!r}: {exc}') from None
+        if not argv:
+            raise ValueError(f'--prefix {item!r}: empty command')
+        if shutil.which(argv[0]) is None:
+            raise ValueError(f'--prefix {item!r}: command {argv[0]!r} not found')
+        out[name] = argv
+    return out
+
+
+def launch_specs(plan: RunPlan) -> list[ProcessSpec]:
+    """Every process of the run in start order (the nodes, the plan's extras, the dynamics last),
+    each under its :attr:`RunPlan.prefix` command; writes the params files (:func:`node_specs`)."""
+    nodes = node_specs(plan)
+    specs = [*[s for s in nodes if s.name != 'dynamics'], *plan.extra,
+             *[s for s in nodes if s.name == 'dynamics']]
+    return [replace(s, argv=(*plan.prefix[s.name], *s.argv)) if s.name in plan.prefix else s
+            for s in specs]
+
+
+def forked_mains(specs: list[ProcessSpec], exclude: Collection[str] = ()) -> dict[str, str]:
     """``module:function`` of each spec that runs one of this Python's console scripts
-    (:func:`.fork.console_main`), by spec name: with ``spawn='fork'`` those are forked, the
-    others exec'd."""
-    return {s.name: e for s in specs for e in [console_main(s.argv[0])] if e is not None}
+    (:func:`.fork.console_main`), by spec name, but for the names in ``exclude`` (prefixed
+    processes): with ``spawn='fork'`` those are forked, the others exec'd."""
+    return {s.name: e for s in specs if s.name not in exclude
+            for e in [console_main(s.argv[0])] if e is not None}
 
 
 def preload_main(entry: str, events: Callable[[str], None]) -> Callable[[], Any]:
@@ -189,11 +234,9 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
     ``launcher.log`` in the run folder."""
     events = EventLog(plan.run_dir / 'launcher.log')
     events('writing the params files')
-    specs = node_specs(plan)
-    specs = [*[s for s in specs if s.name != 'dynamics'], *plan.extra,
-             *[s for s in specs if s.name == 'dynamics']]
-    env = child_env(plan.domain_id)
-    forked = forked_mains(specs) if plan.spawn == 'fork' else {}
+    specs = launch_specs(plan)
+    env = child_env(plan.domain_id, discovery_range=plan.discovery_range)
+    forked = forked_mains(specs, exclude=plan.prefix) if plan.spawn == 'fork' else {}
     children: list[Child] = []
     t0 = time.monotonic()
     mission_file = plan.run_dir / 'mission.json'
@@ -209,13 +252,17 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
             main = preload_main(forked[spec.name], events) if spec.name in forked else None
             children.append(start(spec, env, plan.run_dir, main=main))
             how = ', forked' if main is not None else ''
-            events(f'started {spec.name} (pid {children[-1].popen.pid}{how})')
+            events(f'started {spec.name} (pid {children[-1].popen.pid}{how}): {shlex.join(spec.argv)}')
         while True:
             pin_when_up(children, plan, events)
             if mission_file.exists():
-                outcome = json.loads(mission_file.read_text(encoding='utf-8'))
-                events('read mission.json')
-                break
+                try:  # the mission node replaces it whole; another writer may be half-way
+                    outcome = json.loads(mission_file.read_text(encoding='utf-8'))
+                except (OSError, ValueError):
+                    outcome = None
+                if outcome is not None:
+                    events('read mission.json')
+                    break
             dead = [ch for ch in children if ch.spec.required and ch.returncode() is not None]
             if dead:
                 ch = dead[0]
@@ -284,6 +331,6 @@ def failure_report(result: RunResult, run_dir: Path, lines: int = 20) -> str:
     return '\n'.join(out)
 
 
-__all__ += ['PIN_AFTER', 'Spawn', 'cpus_for', 'failure_report', 'forked_mains', 'lagging', 'participants',
-            'pin_when_up', 'preload_main', 'stop_failure']
+__all__ += ['PIN_AFTER', 'PREFIXABLE', 'Spawn', 'cpus_for', 'failure_report', 'forked_mains', 'lagging',
+            'launch_specs', 'parse_prefixes', 'participants', 'pin_when_up', 'preload_main', 'stop_failure']
 

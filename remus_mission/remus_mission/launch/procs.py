@@ -2,7 +2,8 @@
 
 Each node is its own OS process in its own process group (a new session), with the full
 environment (the ROS wheels' ``LD_LIBRARY_PATH`` and ``_ROS_WHEELS_BOOTSTRAP_COMPLETE`` kept),
-``ROS_DOMAIN_ID`` set and discovery limited to localhost; stdout and stderr go to the node's log
+``ROS_DOMAIN_ID`` set and discovery limited to localhost (or the subnet, for a run across hosts:
+docs/two-hosts.md); stdout and stderr go to the node's log
 file in the run folder. A child is its command exec'd, or a fork of the launcher that calls the
 console script's ``main`` (:mod:`.fork`); both are watched through one :class:`Handle`. A run's
 children start unpinned and are pinned (:func:`pin`) once up. Stopping sends SIGINT to the
@@ -19,13 +20,17 @@ import subprocess
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO, Any, Callable, Mapping, Protocol, Sequence
+from typing import IO, Any, Callable, Literal, Mapping, Protocol, Sequence
 
 from remus_msgs_py.process import STACK_DUMP_SIGNAL
 
 from .fork import spawn
 
-__all__ = ['Child', 'EventLog', 'Handle', 'ProcessSpec', 'child_env', 'pin', 'start', 'stop_all', 'tail']
+__all__ = ['Child', 'DiscoveryRange', 'EventLog', 'Handle', 'ProcessSpec', 'child_env', 'pin', 'start',
+           'stop_all', 'tail']
+
+DiscoveryRange = Literal['LOCALHOST', 'SUBNET']
+"""The ``ROS_AUTOMATIC_DISCOVERY_RANGE`` a run's children get."""
 
 
 @dataclass(frozen=True)
@@ -116,11 +121,14 @@ class EventLog:
             self._file = None
 
 
-def child_env(domain_id: int, base: Mapping[str, str] | None = None) -> dict[str, str]:
-    """The environment every child gets: ours (library paths included) plus isolation."""
+def child_env(domain_id: int, base: Mapping[str, str] | None = None, *,
+              discovery_range: DiscoveryRange = 'LOCALHOST') -> dict[str, str]:
+    """The environment every child gets: ours (library paths, ``ROS_STATIC_PEERS``,
+    ``FASTDDS_BUILTIN_TRANSPORTS`` included) plus isolation: the run's domain, discovery limited
+    to ``discovery_range`` (``SUBNET`` for nodes on other hosts)."""
     env = dict(os.environ if base is None else base)
     env['ROS_DOMAIN_ID'] = str(domain_id)
-    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = discovery_range
     env.pop('ROS_LOCALHOST_ONLY', None)
     env['PYTHONUNBUFFERED'] = '1'
     return env
