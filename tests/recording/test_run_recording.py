@@ -161,6 +161,7 @@ def test_a_realtime_run_reports_its_health_in_its_folder_on_diagnostics_and_in_m
     proc = sim('metrics', str(realtime_run / 'rt.mcap'), '--json')
     assert proc.returncode == 0, proc.stderr
     assert json.loads(proc.stdout)['realtime'] == health
+    assert json.loads((run_dir / 'summary.json').read_text())['realtime'] == health  # the run's own
     text = sim('metrics', str(realtime_run / 'rt.mcap')).stdout
     assert 'answer latency p50/p99/max' in text and f"held steps {health['held_steps']}" in text
 

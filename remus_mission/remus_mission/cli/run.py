@@ -187,12 +187,18 @@ def main(args: argparse.Namespace) -> int:
            **({'vertical': True} if scenario.vertical else {}), **metrics.as_json()}
     states = int(result.outcome.get('states', 0))
     run_info['steps_per_s'] = states / result.wall if result.wall > 0 else None
+    health = _realtime_health(run_dir)  # realtime runs only: how well the loop kept up (issue 13)
+    if health is not None:
+        doc['realtime'] = health
     _write_summary(run_dir, {**doc, 'run': run_info})
     if args.json:
         print(json.dumps(json_ready(doc)))
     else:
         print(format_summary3d(scenario, metrics) if isinstance(metrics, RunMetrics3D)
               else format_summary(scenario, metrics))
+        if health is not None:
+            from .metrics import format_realtime
+            print(format_realtime(health))
         print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
     planar = metrics.planar if isinstance(metrics, RunMetrics3D) else metrics
     return 0 if planar.completed and not planar.collision else 1
@@ -275,6 +281,18 @@ def foxglove_processes(args: argparse.Namespace) -> list[ProcessSpec]:
             '-p', f'presence:={str(present).lower()}')
     return [ProcessSpec('foxglove', argv, participant='foxglove' if present else None,
                         required=False, observer=True)]
+
+
+def _realtime_health(run_dir: Path) -> dict[str, Any] | None:
+    """The dynamics' ``realtime.json`` of a realtime run (remus_dynamics.health), else None."""
+    path = run_dir / 'realtime.json'
+    if not path.exists():
+        return None
+    try:
+        return dict(json.loads(path.read_text(encoding='utf-8')))
+    except (OSError, ValueError) as exc:
+        print(f'remus-sim run: warning: {path}: unreadable ({exc}); no realtime figures', file=sys.stderr)
+        return None
 
 
 def _write_summary(run_dir: Path, doc: dict[str, Any]) -> None:
