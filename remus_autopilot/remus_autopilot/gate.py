@@ -15,6 +15,12 @@ A 3-D mission (an :class:`~.autopilot3d.Autopilot3D`) is answered by the same ru
 :func:`~.autopilot3d.step3d`: the state is a :class:`State3D`, the contacts a
 :class:`Returns3D`, and the reply's debug vector a :class:`~remus_msgs_py.contract.DebugValues3D`
 (whose ``stern_plane`` and ``speed_command`` are the other two commands).
+
+A lost ping (issue 13: the sonar's lost-ping cloud, :func:`gate_lost`) answers a due ping like
+contacts do, so lockstep goes on; until the next ping the law gets what
+:func:`remus_autopilot.degraded.on_ping` allows under :attr:`GatePlan.on_sonar_loss` (no
+contacts), and the debug vector's ``nearest_contact`` is NaN, which the mission node reads as
+degraded. Real silence still makes the state :func:`overdue`.
 """
 from __future__ import annotations
 
@@ -32,16 +38,19 @@ from remus_msgs_py.contract import DebugValues, DebugValues3D
 from remus_msgs_py.lockstep import Answered, ping_due
 
 from .autopilot import Autopilot, AutopilotState, Command, initial_state, step
+from .degraded import SonarLossPolicy, on_ping
 from .autopilot3d import DECISIONS, Autopilot3D, AutopilotState3D, Command3D, initial_state3d, step3d
 
 __all__ = ['Action', 'AnswerGate', 'GatePlan', 'NO_RETURNS3D', 'Older', 'Overdue', 'Pending', 'Reply',
-           'Returns3D', 'State3D', 'debug_values', 'debug_values3d', 'gate_contacts', 'gate_mission',
-           'gate_returns3d', 'gate_state', 'overdue']
+           'Returns3D', 'State3D', 'debug_values', 'debug_values3d', 'gate_contacts', 'gate_lost',
+           'gate_mission', 'gate_returns3d', 'gate_state', 'overdue']
 
 FloatArray = npt.NDArray[np.float64]
 RangeBearing = tuple[FloatArray, FloatArray]
 """Contacts as the law takes them: range [m] and bearing [rad, + starboard], shape (k,) each."""
 _NONE: RangeBearing = (np.empty(0), np.empty(0))
+_LOST: RangeBearing = (np.empty(0), np.empty(0))
+"""Held in place of contacts after a lost ping (compared by identity)."""
 
 
 class State3D(NamedTuple):
@@ -71,11 +80,13 @@ _CODE = {d: float(k) for k, d in enumerate(DECISIONS)}
 @dataclass(frozen=True)
 class GatePlan:
     """``lockstep`` (else realtime), the sonar's ``ping_period`` [s] and ``timeout`` [s, wall]:
-    how long a lockstep state may wait for its mission or contacts (``contacts_timeout``)."""
+    how long a lockstep state may wait for its mission or contacts (``contacts_timeout``);
+    ``on_sonar_loss`` the degraded policy (:mod:`remus_autopilot.degraded`)."""
 
     lockstep: bool = True
     ping_period: float = 0.0
     timeout: float = 5.0
+    on_sonar_loss: SonarLossPolicy = 'keep_track'
 
 
 class Pending(NamedTuple):
@@ -160,6 +171,11 @@ def gate_contacts(plan: GatePlan, gate: AnswerGate, ns: int, rng: FloatArray,
     return _contacts(plan, gate, ns, (rng, brg))
 
 
+def gate_lost(plan: GatePlan, gate: AnswerGate, ns: int) -> tuple[AnswerGate, Action]:
+    """The sonar says the ping stamped ``ns`` was lost (planar runs)."""
+    return _contacts(plan, gate, ns, _LOST)
+
+
 def gate_returns3d(plan: GatePlan, gate: AnswerGate, ns: int, returns: Returns3D
                    ) -> tuple[AnswerGate, Action]:
     """A 3-D ping's returns stamped ``ns`` came."""
@@ -204,7 +220,8 @@ def debug_values3d(t: float, c3: Command3D, complete: bool, nearest: float, alti
                          altitude=math.nan if altitude is None else altitude, seabed_depth=seabed)
 
 
-def _step(ap: Autopilot | Autopilot3D, p: Pending, state: Any, held: Any) -> tuple[Reply, Any]:
+def _step(plan: GatePlan, ap: Autopilot | Autopilot3D, p: Pending, state: Any, held: Any
+          ) -> tuple[Reply, Any]:
     """The law on one pending state: :func:`.autopilot.step` or, in 3-D, :func:`step3d` (the
     altitude as ``remus_mission.runner3d`` reads it: seabed depth - z, None when unknown)."""
     if isinstance(ap, Autopilot3D):
@@ -217,9 +234,10 @@ def _step(ap: Autopilot | Autopilot3D, p: Pending, state: Any, held: Any) -> tup
         nearest = float(held.range.min()) if held.range.size else math.inf
         return Reply(p.ns, debug_values3d(p.t, c3, state.planar.complete, nearest, altitude,
                                           floor)), state
-    rng, brg = held
+    lost = held is _LOST
+    rng, brg = held if on_ping(plan.on_sonar_loss, lost).avoid else _NONE
     cmd, state = step(ap, cast(VehicleState, p.x), state, rng, brg)
-    nearest = float(rng.min()) if rng.size else math.inf
+    nearest = math.nan if lost else float(rng.min()) if rng.size else math.inf
     return Reply(p.ns, debug_values(p.t, cmd, state.complete, nearest)), state
 
 
@@ -239,7 +257,7 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
         early = {k: v for k, v in early.items() if k > p.ns}
     else:
         held = gate.latest
-    reply, state = _step(gate.ap, p, gate.state, held)
+    reply, state = _step(plan, gate.ap, p, gate.state, held)
     gate = replace(gate, state=state, pending=None, early=early, held=held,
                    next_ping=p.t + plan.ping_period if due else gate.next_ping,
                    answered=Answered(p.ns, reply))

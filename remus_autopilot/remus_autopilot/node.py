@@ -10,6 +10,10 @@ state with a rudder command and the debug vector, both stamped with the state an
   ``contacts_timeout`` ends the node with exit code 3 naming the contacts topic.
 * ``mode:=realtime``: answers at once with the latest contacts (zero-order hold).
 
+A lost ping (the sonar's lost-ping cloud, ``contract.LOST_PING_HEIGHT``) answers a due ping: the
+state is answered under ``autopilot.on_sonar_loss`` (:mod:`remus_autopilot.degraded`) and the
+debug vector's ``nearest_contact`` is NaN until the next ping.
+
 Parameters: ``autopilot.*`` (the package's YAML keys, dotted), ``vehicle.*`` (the controller is
 designed on this model), ``watch_radius`` (per-waypoint W_R [m], negative = the default).
 
@@ -31,8 +35,8 @@ from remus_dynamics.diving import DivingState
 from remus_dynamics.model import VehicleState
 from remus_dynamics.params import VehicleParams, default_vehicle_data
 from remus_msgs_py import contract as c
-from remus_msgs_py.ros.convert import (ConvertError, NedState, contacts_from_cdr, contacts_from_laserscan,
-                                       debug_cdr, ns_of, rudder_cdr, waypoints_from_path)
+from remus_msgs_py.ros.convert import (ConvertError, NedState, contacts_from_laserscan, debug_cdr, ns_of,
+                                       ping_from_cdr, rudder_cdr, waypoints_from_path)
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main, older_state
 from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.ros.qos import topic_profile
@@ -49,7 +53,7 @@ from std_msgs.msg import Float64MultiArray
 from .autopilot import build_autopilot
 from .autopilot3d import build_autopilot3d
 from .gate import (Action, AnswerGate, GatePlan, Older, Overdue, Returns3D, State3D, gate_contacts,
-                   gate_mission, gate_returns3d, gate_state, overdue)
+                   gate_lost, gate_mission, gate_returns3d, gate_state, overdue)
 from .params import AutopilotParams, default_autopilot_data
 
 __all__ = ['AutopilotNode', 'main']
@@ -88,7 +92,7 @@ class AutopilotNode(Node):
                     raise ConfigError(source, 'seabed', f'expected a seabed mapping as JSON ({exc})') from None
             self.seabed_at = seabed_depth_function(seabed)
         self.plan = GatePlan(opts['mode'] == 'lockstep', float(opts['ping_period']),
-                             float(opts['contacts_timeout']))
+                             float(opts['contacts_timeout']), self.params.on_sonar_loss)
         self.watch_radius = [None if w < 0.0 else float(w) for w in opts['watch_radius']]
         self.gate = AnswerGate()
         self.bad = BadMessages(self.get_logger())
@@ -175,9 +179,12 @@ class AutopilotNode(Node):
 
     def on_points(self, data: bytes) -> None:
         try:
-            ns, rng, brg = contacts_from_cdr(data)
+            ns, rng, brg, lost = ping_from_cdr(data)
         except ConvertError as exc:
             self.bad.drop(exc)
+            return
+        if lost:  # the sonar's lost-ping cloud (contract.LOST_PING_HEIGHT): degraded, not silent
+            self.act(gate_lost(self.plan, self.gate, ns))
             return
         self.act(gate_contacts(self.plan, self.gate, ns, rng, brg))
 

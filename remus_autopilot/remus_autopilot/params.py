@@ -222,6 +222,9 @@ class AutopilotParams:
     depth: DepthControlParams | None = None
     vertical_avoidance: VerticalAvoidanceParams | None = None
     speed: SpeedParams | None = None
+    on_sonar_loss: Literal['keep_track', 'abort'] = 'keep_track'
+    """What to do while the contacts of a lost ping are held (:mod:`remus_autopilot.degraded`):
+    steer the track without avoidance, or abort the mission."""
 
 
 def default_autopilot_data() -> dict[str, Any]:

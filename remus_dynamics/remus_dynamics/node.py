@@ -14,6 +14,10 @@ With ``vertical:=true`` (a 3-D scenario) it steps the 3-D plant instead
 the applied fins (``contract.STATE_NED3D_FIELDS``), and a step waits for the stern-plane and
 speed commands too. ``start.depth`` [m] is the initial depth.
 
+Rudder faults (issue 13, parameters ``faults.stuck_at|offset_deg|delay``): the command answering
+state i becomes the fin angle through :func:`remus_dynamics.faults.apply_rudder_faults` at step
+i, as the runner does; in realtime on the held command of each tick. Planar runs only.
+
 It stops stepping when the mission status says ``complete`` or ``aborted`` or after
 ``duration``, and keeps spinning until it is stopped. A silent participant ends the node with
 exit code 3 and an error naming what is missing. This node does not use ``use_sim_time``: it is
@@ -39,7 +43,7 @@ from remus_msgs_py.lockstep import (ANSWERS3D, RUDDER_ANSWER, SPEED_ANSWER, STER
 from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_command_from_cdr,
                                          state_ned3d_cdr, stern_plane_from_cdr)
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
-from remus_msgs_py.params import build, to_mapping
+from remus_msgs_py.params import ConfigError, build, to_mapping
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
@@ -52,6 +56,7 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
 
 from .diving import DivingState
+from .faults import RudderFaults, apply_rudder_faults, initial_rudder_faults
 from .health import RealtimeHealth, flat
 from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
@@ -154,6 +159,11 @@ class DynamicsNode(Node):
         dyn = build(DynamicsParams, declare_mapping(self, to_mapping(DynamicsParams()), 'dynamics'),
                     source, 'dynamics')
         self.p = build(RunParams, declare_mapping(self, to_mapping(RunParams()), ''), source)
+        self.faults = build(RudderFaults, declare_mapping(self, to_mapping(RudderFaults()), 'faults'),
+                            source, 'faults')
+        if self.faults.enabled and self.p.vertical:
+            raise ConfigError(source, 'faults', 'rudder faults are planar so far (docs/faults.md)')
+        self.rudder_faults = initial_rudder_faults(self.faults, self.p.dt)
         self.model = linear_steering(vehicle)
         self.current = Current(self.p.current.north, self.p.current.east)
         self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
@@ -367,9 +377,17 @@ class DynamicsNode(Node):
         if self.plant is not None:
             self.step3d(aw.delta, aw.value(STERN_ANSWER), aw.value(SPEED_ANSWER))
         else:
-            self.x, self.memory = self.stepper(self.x, self.memory, aw.delta)
+            self.x, self.memory = self.stepper(self.x, self.memory, self.applied(aw.delta))
         self.step += 1
         self.send_step()
+
+    def applied(self, delta: float) -> float:
+        """The fin angle the rudder command ``delta`` gives over this step (rudder faults)."""
+        if not self.faults.enabled:
+            return delta
+        out, self.rudder_faults = apply_rudder_faults(self.faults, self.rudder_faults, self.step,
+                                                      self.p.dt, delta)
+        return out
 
     def step3d(self, rudder: float, stern: float, speed: float) -> None:
         """The 3-D plant one step on under the commands (the fins move first), as the runner."""
@@ -477,7 +495,7 @@ class DynamicsNode(Node):
             if self.plant is not None:
                 self.step3d(self.delta, self.held[STERN_ANSWER][0], self.held[SPEED_ANSWER][0])
             else:
-                self.x, self.memory = self.stepper(self.x, self.memory, self.delta)
+                self.x, self.memory = self.stepper(self.x, self.memory, self.applied(self.delta))
             self.step += 1
         self.ticked = True
         self.publish_state()

@@ -15,6 +15,13 @@ states and the autopilot debug topic, whose ``rudder`` field is the command; wit
 ``require_debug:=false``, for an autopilot without that topic, from the rudder topic),
 ``mission.json`` (outcome) and a ``progress.json`` the launcher shows live.
 
+Degraded mode (issue 13): a debug vector whose ``nearest_contact`` is NaN answers a state while
+the autopilot holds a lost ping (``contract.LOST_PING_HEIGHT``). The node then reports
+``degraded`` (``sonar_lost``) on the status topic (``contract.STATUS_KEYS``), writes the
+intervals to mission.json (``degraded``, :func:`remus_autopilot.degraded.degraded_intervals`,
+as the runner's summary) and, under ``autopilot.on_sonar_loss: abort``, aborts at that state
+(the trajectory ends there, as the runner's does, whatever state came in meanwhile).
+
 A 3-D (``vertical``) scenario's trajectory has the 3-D runner's columns
 (:data:`~remus_mission.runner3d.COLUMNS3D`): the state's depth, pitch, heave, pitch rate and
 surge, the 3-D debug vector's commands, and the applied fins, moved from the state's applied
@@ -33,6 +40,7 @@ from typing import NoReturn
 import numpy as np
 from rclpy.node import Node
 
+from remus_autopilot.degraded import degraded_intervals, on_ping
 from remus_autopilot.guidance import line_of_sight, make_track, waypoint_reached
 from remus_msgs_py import contract as c
 from remus_msgs_py.ros.convert import (ConvertError, ack_cdr, debug_from_cdr, obstacle_markers, path_msg,
@@ -130,13 +138,17 @@ class MissionNode(Node):
         self.wall0 = time.monotonic()
         self.bad = BadMessages(self.get_logger())
         self.warned_unmatched = False
+        self.degraded: dict[int, str] = {}  # stamp -> why the answer to it was degraded
+        self.degraded_now = ''
+        self.abort_ns: int | None = None
         self.publish_status('waiting')
         self.get_logger().info(f'scenario {self.s.name} ({self.s.mode} mode): {len(wps)} waypoints, '
                                f'{len(self.s.obstacles)} obstacles, {opts["mode"]}'
                                + (f', lockstep participant {self.ack_name!r}' if self.ack else ''))
 
     def publish_status(self, state: str, reason: str = '') -> None:
-        self.status_pub.publish(status_msg(state, self.j, len(self.track), self.t, reason))
+        self.status_pub.publish(status_msg(state, self.j, len(self.track), self.t, reason,
+                                           self.degraded_now))
 
     # -- the state stream --------------------------------------------------------------------
 
@@ -213,6 +225,26 @@ class MissionNode(Node):
         self.debugs[ns] = d
         if self.rudder_sub is None:
             self.rudders[ns] = d['rudder']
+        self.on_degraded(ns, d)
+
+    def on_degraded(self, ns: int, d: dict[str, float]) -> None:
+        """A NaN ``nearest_contact``: the answer to ``ns`` held a lost ping (degraded.py)."""
+        decision = on_ping(self.s.autopilot.on_sonar_loss, d['nearest_contact'] != d['nearest_contact'])
+        if decision.reason:
+            self.degraded[ns] = decision.reason
+        if self.outcome is not None and (self.abort_ns is None or ns > self.abort_ns):
+            return
+        if decision.abort:
+            self.abort_ns = ns
+            for k in [k for k in self.rows if k > ns]:  # came before this answer: past the end
+                del self.rows[k]
+            self.t = d['t']
+            self.degraded_now = decision.reason
+            self.finish('aborted', f"sonar lost at t={d['t']} s (autopilot.on_sonar_loss: abort)")
+            return
+        if decision.reason != self.degraded_now:
+            self.degraded_now = decision.reason
+            self.publish_status('running')
 
     # -- the end -----------------------------------------------------------------------------
 
@@ -266,9 +298,13 @@ class MissionNode(Node):
                         data[i, _COL[name]] = d[name]
         write_csv(self.run_dir / 'trajectory.csv', data, self.columns)
         state, reason = self.outcome or ('aborted', '')
+        times = [self.rows[k][0] for k in order]
+        degraded = degraded_intervals(times, [self.degraded.get(k, '') for k in order]) if order else []
         write_json_atomic(self.run_dir / 'mission.json', {
             'state': state, 'reason': reason, 'completed': state == 'complete',
-            'reached': [[j, t] for j, t in self.reached], 'states': len(order),
+            'reached': [[j, t] for j, t in self.reached if self.abort_ns is None or
+                        c.stamp_ns(t) <= self.abort_ns],
+            'degraded': degraded, 'states': len(order),
             'missing_rudder': len(missing), 'debug': bool(self.debugs),
             'missing_debug': sum(1 for k in order if k not in self.debugs) if self.debugs else None})
 

@@ -13,7 +13,7 @@ import csv
 import math
 from dataclasses import replace
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -153,3 +153,25 @@ def json_ready(value: Any) -> Any:
 
 
 __all__ += ['json_ready']
+
+
+def degraded_json(s: Scenario, degraded: Sequence[Mapping[str, Any]]) -> dict[str, Any]:
+    """The summary's ``degraded`` key (a list of ``{reason, t_start, t_end}``,
+    :func:`remus_autopilot.degraded.degraded_intervals`) for a scenario with faults; nothing for
+    one without, so its summary is as before."""
+    if not s.faults.enabled:
+        return {}
+    return {'degraded': [dict(d) for d in degraded]}
+
+
+def format_degraded(degraded: Sequence[Mapping[str, Any]]) -> str:
+    """The degraded intervals as summary lines ('' when none): the first five, then a count."""
+    lines = [f"degraded ({d['reason']}): {d['t_start']:.4f} .. {d['t_end']:.4f} s"
+             for d in degraded[:5]]
+    if len(degraded) > 5:
+        total = sum(float(d['t_end']) - float(d['t_start']) for d in degraded)
+        lines.append(f'  ... {len(degraded) - 5} more intervals, {total:.2f} s degraded in all')
+    return '\n'.join(lines)
+
+
+__all__ += ['degraded_json', 'format_degraded']

@@ -9,20 +9,30 @@ give the same trajectory:
 
 The run stops at the step where the last waypoint is reached (that step is the last row of the
 log) or when ``duration`` has elapsed.
+
+Faults (issue 13, :mod:`remus_mission.faults`): a due ping that
+:func:`remus_sonar.faults.ping_lost` loses gives no contacts and is not computed; until the next
+ping the autopilot follows :func:`remus_autopilot.degraded.on_ping` (``keep_track``: no
+avoidance; ``abort``: that step is the last). The rudder command becomes the applied fin angle
+through :func:`remus_dynamics.faults.apply_rudder_faults`. remus-sonar, remus-autopilot and
+remus-dynamics call the same functions, so a lockstep run with faults equals this one.
 """
 from __future__ import annotations
 
 import itertools
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
 
 from remus_autopilot.autopilot import Autopilot, Command, build_autopilot, initial_state, step
+from remus_autopilot.degraded import degraded_intervals, on_ping
+from remus_dynamics.faults import apply_rudder_faults, initial_rudder_faults
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
+from remus_sonar.faults import ping_lost
 from remus_sonar.realism import noise_reach
 from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet, ping_real
 
@@ -51,11 +61,14 @@ class Simulation:
 
 
 class RunLog(NamedTuple):
-    """One run: ``data`` has one row per step (shape (n, len(COLUMNS))) and the outcome."""
+    """One run: ``data`` has one row per step (shape (n, len(COLUMNS))) and the outcome;
+    ``degraded`` the intervals a lost ping's contacts were held
+    (:func:`remus_autopilot.degraded.degraded_intervals`; empty without faults)."""
 
     data: npt.NDArray[np.float64]
     completed: bool
     reached: tuple[tuple[int, float], ...]
+    degraded: tuple[dict[str, Any], ...] = ()
 
     def column(self, name: str) -> npt.NDArray[np.float64]:
         """One column of :attr:`data` by name (see :data:`COLUMNS`)."""
@@ -91,6 +104,8 @@ def run(sim: Simulation) -> RunLog:
     Contacts beyond the avoidance law's relevance range carry zero weight, so the sonar is asked
     only for those within it; the law's output is unchanged and the loop stays cheap.
     """
+    if sim.scenario.faults.enabled:
+        return _run_faulted(sim)
     x = initial_vehicle_state(sim.scenario)
     memory = None
     state = initial_state()
@@ -120,6 +135,55 @@ def run(sim: Simulation) -> RunLog:
             break
         x, memory = sim.step_dynamics(x, memory, cmd.rudder)
     return RunLog(_table(sim.dt, states, commands), state.complete, tuple(reached))
+
+
+def _run_faulted(sim: Simulation) -> RunLog:
+    """:func:`run` with the scenario's faults (see the module docstring): the same loop, apart
+    so a run without faults takes not one branch more."""
+    s = sim.scenario
+    sonar_faults, rudder_faults = s.faults.sonar, s.faults.rudder
+    policy = s.autopilot.on_sonar_loss
+    x = initial_vehicle_state(s)
+    memory = None
+    state = initial_state()
+    contacts = Contacts.empty()
+    lost = False
+    rudder = initial_rudder_faults(rudder_faults, sim.dt)
+    quiet = NO_QUIET_ZONE
+    next_ping = 0.0
+    states: list[VehicleState] = []
+    commands: list[Command] = []
+    reasons: list[str] = []
+    reached: list[tuple[int, float]] = []
+    sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
+    real, seed = sonar.realism.enabled, s.seed
+    completed = False
+    for i in range(sim.steps + 1):
+        t = i * sim.dt
+        if t >= next_ping:
+            lost = ping_lost(sonar_faults, seed, i, t)
+            if lost:
+                contacts = Contacts.empty()
+            elif real:
+                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
+            else:
+                contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
+            next_ping = t + sonar.ping_period
+        decision = on_ping(policy, lost)
+        cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
+        states.append(x)
+        commands.append(cmd)
+        reasons.append(decision.reason)
+        if cmd.reached:
+            reached.append((cmd.waypoint, t))
+        completed = state.complete
+        if state.complete or decision.abort or i == sim.steps:
+            break
+        delta, rudder = apply_rudder_faults(rudder_faults, rudder, i, sim.dt, cmd.rudder)
+        x, memory = sim.step_dynamics(x, memory, delta)
+    times = [k * sim.dt for k in range(len(states))]
+    return RunLog(_table(sim.dt, states, commands), completed, tuple(reached),
+                  tuple(degraded_intervals(times, reasons)))
 
 
 _STATE_COLUMNS = [VehicleState._fields.index(name) for name in COLUMNS[1:6]]

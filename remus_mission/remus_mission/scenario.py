@@ -22,6 +22,10 @@ beside the thesis clusters, which stand at the start depth; ``seabed:``
 ``sample_spacing`` [m] between a shape's sampled points. A 2-D scenario carrying any of these is
 refused, as are a seabed grid not covering the waypoints' area grown by the sonar range, a
 depth waypoint at or below the seabed and a speed outside the vehicle's ``surge`` range.
+
+**Faults** (issue 13): ``faults:`` a list of spec strings (``sonar:blackout=60:120``, ...),
+parsed by :mod:`remus_mission.faults` into :attr:`Scenario.faults`; none by default, and a
+scenario without them resolves as before (docs/faults.md). Planar scenarios only.
 """
 from __future__ import annotations
 
@@ -40,6 +44,7 @@ from remus_msgs_py.params import ConfigError, build, load_yaml, merge, to_mappin
 from remus_sonar.sonar import SonarParams, default_sonar_data
 from remus_sonar.world import BoxObstacle, Shape, obstacle_from_mapping, seabed_from_mapping
 
+from .faults import Faults, parse_faults
 from .obstacles import Obstacle, ObstacleSpec, World, compile_obstacles, compile_world
 
 __all__ = ['Mode', 'Scenario', 'ScenarioFile', 'StartPose', 'Waypoint', 'builtin_scenarios',
@@ -149,6 +154,9 @@ class Scenario:
     seed: int = 0
     """The seed of every random draw of the run (the realistic sonar's, remus_sonar.draws):
     with the step and the draw's purpose it fixes each draw, so two runs with one seed agree."""
+    faults: Faults = Faults()
+    """The ``faults:`` specs and the parameter blocks they give (:mod:`remus_mission.faults`);
+    none by default."""
 
     @property
     def psi0(self) -> float:
@@ -203,6 +211,8 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     if not isinstance(data, Mapping):
         raise ConfigError(source, '', 'expected a mapping at top level')
     data = merge(data, overrides or {})
+    faults = parse_faults(data.get('faults') or [], source)
+    data = {k: v for k, v in data.items() if k != 'faults'}
     data, shapes, seabed_data = _split_world(data, source)
     blocks = {k: data.get(k, {}) for k in OVERRIDE_BLOCKS}
     for key, block in blocks.items():
@@ -229,7 +239,10 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         start=spec.start, waypoints=spec.waypoints, obstacles=obstacles,
         obstacle_specs=spec.obstacles, obstacle_layout=spec.obstacle_layout,
         dt=spec.dt, duration=spec.duration, current=spec.current, vehicle=vehicle, sonar=sonar,
-        autopilot=autopilot, dynamics=dynamics, seed=spec.seed)
+        autopilot=autopilot, dynamics=dynamics, seed=spec.seed, faults=faults)
+    if spec.vertical and faults.enabled:
+        raise ConfigError(source, 'faults', 'faults are planar so far (docs/faults.md); a '
+                          'vertical: true scenario takes none')
     if not spec.vertical:
         _refuse_3d_keys(spec, shapes, seabed_data, source)
         return scenario
@@ -348,6 +361,9 @@ def require_planar(s: Scenario, command: str) -> None:
 def require_ideal_sonar(s: Scenario, command: str) -> None:
     """Refuse the realistic sonar where only the ideal one exists yet (``remus-sim batch``: the
     vectorised core): one ConfigError naming the first block switched on."""
+    if s.faults.enabled:  # issue 13: the vectorised core has no faults
+        raise ConfigError(s.source, 'faults', f'faults are not in remus-sim {command} yet (its '
+                          'vectorised core has none); run them with remus-sim local or run')
     for block in ('detection', 'measurement', 'clutter', 'occlusion'):
         if getattr(s.sonar, block).enabled:
             raise ConfigError(s.source, f'sonar.{block}.enabled', f'the realistic sonar is not in '
@@ -436,6 +452,8 @@ def resolved_mapping(s: Scenario) -> dict[str, Any]:
     }
     if s.seed:
         out['seed'] = s.seed
+    if s.faults.enabled:
+        out['faults'] = list(s.faults.specs)
     if s.vertical:
         assert s.world is not None
         first = len(s.obstacle_specs)

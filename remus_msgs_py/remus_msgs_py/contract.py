@@ -16,7 +16,7 @@ from typing import Literal, NamedTuple
 
 __all__ = [
     'ACK', 'CLOCK', 'DEBUG', 'DEBUG3D_FIELDS', 'DEBUG_FIELDS', 'DebugValues', 'DebugValues3D',
-    'DIAGNOSTICS', 'HEALTH_STATUS', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
+    'DIAGNOSTICS', 'HEALTH_STATUS', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
     'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
@@ -84,7 +84,7 @@ class DebugValues(NamedTuple):
     """One :data:`DEBUG` ``data`` vector by name, in its order (NED/thesis signs, radians, metres):
     ``waypoint`` the 0-based waypoint the command steered for, ``in_window`` contacts averaged
     into psi_oa, ``reached`` / ``complete`` 1.0 or 0.0, ``nearest_contact`` [m] the nearest
-    return of the ping used (inf: none). A publisher builds it by keyword, so no value can land
+    return of the ping used (inf: none; NaN: the ping was lost, :data:`LOST_PING_HEIGHT`). A publisher builds it by keyword, so no value can land
     in another's place."""
 
     t: float
@@ -153,10 +153,18 @@ and ``seabed`` (uint8, 1 for a seabed return, 0 for an obstacle point). Obstacle
 (point order), then the seabed (beam order); x, y, z in the (pitched) sonar frame."""
 
 MISSION_STATES = ('waiting', 'running', 'complete', 'aborted')
-STATUS_KEYS = ('state', 'waypoint', 'waypoints', 't', 'reason')
+STATUS_KEYS = ('state', 'waypoint', 'waypoints', 't', 'reason', 'degraded')
 """DiagnosticStatus ``values`` keys: ``state`` one of :data:`MISSION_STATES`; ``waypoint`` the
 active 0-based waypoint; ``waypoints`` N; ``t`` [s] of the state that caused the status;
-``reason`` free text (why it aborted)."""
+``reason`` free text (why it aborted); ``degraded`` why the autopilot runs degraded
+(``sonar_lost``: it holds a lost ping, :data:`LOST_PING_HEIGHT`), '' when it does not."""
+
+LOST_PING_HEIGHT = 0
+"""The ``height`` of a :data:`POINTS` cloud that marks a lost ping (issue 13, a sonar fault):
+width 0, no data, stamped with the state pinged. In lockstep remus-sonar answers a lost ping
+with it so the autopilot, which waits for the contacts of a due ping, is not stalled; it then
+holds no contacts until the next ping and reports ``nearest_contact`` NaN in :data:`DEBUG`. An
+ordinary ping, empty or not, has height 1. In realtime a lost ping publishes nothing."""
 
 CLOCK = Topic('/clock', 'rosgraph_msgs/msg/Clock', CLOCK_QOS, '', 'remus-dynamics',
               'Simulation time, published before a state: every state, or once per the dynamics\' '
@@ -190,7 +198,8 @@ DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', STREA
                     'command_age_steps.*, held_steps, late_steps, late_commands, dropped_commands, '
                     'steps); level WARN past 1 % late or 10 % held steps. Stamp = simulation time.')
 POINTS = Topic('/remus/sonar/points', 'sensor_msgs/msg/PointCloud2', STREAM, FRAME_SONAR, 'remus-sonar',
-               'Detected points of one ping (fields POINT_FIELDS), height 1, dense; stamp = the state pinged.')
+               'Detected points of one ping (fields POINT_FIELDS), height 1, dense; stamp = the state pinged. '
+               'Height LOST_PING_HEIGHT (0), width 0: the ping was lost (a sonar fault).')
 SCAN = Topic('/remus/sonar/scan', 'sensor_msgs/msg/LaserScan', STREAM, FRAME_SONAR, 'remus-sonar',
              'The same ping as one beam per bearing step (1 deg), nearest return, +inf where none '
              '(REP-117); angles REP-103 (positive to port), over the field of view (full circle '

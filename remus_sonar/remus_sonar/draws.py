@@ -48,6 +48,8 @@ class Purpose(enum.IntEnum):
     CLUTTER_COUNT = 6
     CLUTTER_RANGE = 7
     CLUTTER_BEARING = 8
+    PING_DROPOUT = 9
+    """Whether a due ping is lost (``sonar:dropout=P``, :mod:`remus_sonar.faults`)."""
 
 
 def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:

@@ -11,6 +11,11 @@ With ``vertical:=true`` (a 3-D scenario) it pings the 3-D fan at the vehicle's d
 ``obstacles.north|east|depth`` and the seabed ``seabed`` (the scenario's seabed mapping as JSON,
 a grid's file absolute; empty: open water), every ping cut to ``reach`` [m]; the cloud then has
 ``contract.POINT_FIELDS_3D`` (elevation, seabed flag).
+
+Faults (issue 13, :mod:`remus_sonar.faults`, parameters ``faults.blackout`` (flat pairs t0, t1
+[s]) and ``faults.dropout`` (P), keyed on ``seed`` and the step t / ``dt``): a lost ping is not
+computed; in lockstep it is answered with the lost-ping cloud (``contract.LOST_PING_HEIGHT``)
+and an empty LaserScan, so the autopilot is not stalled; in realtime nothing is published.
 """
 from __future__ import annotations
 
@@ -23,7 +28,7 @@ from rclpy.node import Node
 from remus_msgs_py import contract as c
 from remus_msgs_py.lockstep import Answered, ping_due
 from remus_msgs_py.params import ConfigError, build
-from remus_msgs_py.ros.convert import NedState, laserscan_cdr, pointcloud_cdr
+from remus_msgs_py.ros.convert import NedState, laserscan_cdr, lost_ping_cdr, pointcloud_cdr
 from remus_msgs_py.ros.convert3d import pointcloud3d_cdr
 from remus_msgs_py.ros.nodes import BadMessages, node_main, older_state
 from remus_msgs_py.ros.qos import topic_profile
@@ -31,6 +36,7 @@ from remus_msgs_py.ros.rosparams import declare_mapping
 from remus_msgs_py.ros.state_input import StateInput
 from sensor_msgs.msg import LaserScan, PointCloud2
 
+from .faults import SonarFaults, ping_lost
 from .gated3d import NOT_QUIET, Fan3D, compile_fan3d, gated_ping
 from .sonar import NO_QUIET_ZONE, Sonar, SonarParams, default_sonar_data, ping_quiet, ping_real
 from .world import seabed_from_mapping
@@ -57,7 +63,10 @@ class SonarNode(Node):
                               f'{north.size} and {east.size}')
         opts = declare_mapping(self, {'state_input': 'ned', 'scan_increment_deg': 1.0,
                                       'skip_unsubscribed': True, 'vertical': False, 'seabed': '',
-                                      'reach': 0.0, 'seed': 0, 'dt': 0.0}, '')
+                                      'reach': 0.0, 'seed': 0, 'dt': 0.0, 'mode': 'lockstep'}, '')
+        self.faults = build(SonarFaults, declare_mapping(self, {'blackout': [], 'dropout': 0.0},
+                                                         'faults'), source, 'faults')
+        self.lockstep = opts['mode'] != 'realtime'
         self.skip_unsubscribed = bool(opts['skip_unsubscribed'])
         self.increment = math.radians(float(opts['scan_increment_deg']))
         self.fan: Fan3D | None = None
@@ -72,6 +81,10 @@ class SonarNode(Node):
             self.sonar = Sonar.from_params(params, np.column_stack([north, east]), target_strength=ts)
         self.real = params.realism.enabled  # the realistic sonar: draws keyed on seed and step
         self.seed, self.dt = int(opts['seed']), float(opts['dt'])
+        if self.faults.enabled and (self.fan is not None or not self.dt > 0.0):
+            raise ConfigError(source, 'dt' if self.fan is None else 'vertical',
+                              'sonar faults need dt > 0 (the dropout is keyed on the step) and a '
+                              'planar run')
         if self.real and (self.fan is not None or not self.dt > 0.0):
             raise ConfigError(source, 'dt' if self.fan is None else 'vertical',
                               'the realistic sonar needs dt > 0 (its draws are keyed on the step) '
@@ -121,6 +134,9 @@ class SonarNode(Node):
             self.bad.drop(older_state(ns, self.last.ns))
         elif kind == 'new' and ping_due(t, self.next_ping):
             self.next_ping = t + self.sonar.ping_period
+            if self.faults.enabled and ping_lost(self.faults, self.seed, round(t / self.dt), t):
+                self.last = Answered(ns, self.lost_at(ns))
+                return
             self.last = Answered(ns, self.ping_at(t, ns, x[0], x[1], x[2]) if self.fan is None
                                  else self.ping3d_at(ns, x))
 
@@ -137,6 +153,20 @@ class SonarNode(Node):
         scan = None
         if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():
             scan = laserscan_cdr(ns, contacts.range, contacts.bearing, max_range=self.sonar.max_range,
+                                 half_fov=self.half_fov, increment=self.increment)
+            self.scan_pub.publish(scan)
+        return points, scan
+
+    def lost_at(self, ns: int) -> Pinged | None:
+        """A lost ping: in lockstep the lost-ping cloud and an empty scan (when someone listens),
+        so nobody waits for it; in realtime nothing."""
+        if not self.lockstep:
+            return None
+        points = lost_ping_cdr(ns)
+        self.points_pub.publish(points)
+        scan = None
+        if not self.skip_unsubscribed or self.scan_pub.get_subscription_count():
+            scan = laserscan_cdr(ns, np.empty(0), np.empty(0), max_range=self.sonar.max_range,
                                  half_fov=self.half_fov, increment=self.increment)
             self.scan_pub.publish(scan)
         return points, scan

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 from typing import Any, Callable
 
@@ -9,10 +10,12 @@ import yaml
 
 from remus_msgs_py.params import ConfigError
 
+from ..faults import parse_fault_args, parse_faults
 from ..scenario import Scenario, find_scenario, load_scenario
 from .errors import UsageError
 
-__all__ = ['add_scenario_arguments', 'check_writable', 'scenario_from_args']
+__all__ = ['add_fault_arguments', 'add_scenario_arguments', 'apply_fault_args', 'check_writable',
+           'scenario_from_args']
 
 
 def add_scenario_arguments(parser: argparse.ArgumentParser, *, mode_flag: str = '--mode') -> None:
@@ -95,3 +98,24 @@ def check_writable(path: Path, force: bool) -> None:
         raise UsageError(f'{path} exists (use --force to overwrite)')
     if not path.parent.exists():
         raise UsageError(f'{path.parent} does not exist')
+
+
+def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--fault SPEC`` (repeatable), added after the scenario's own ``faults:`` (docs/faults.md)."""
+    parser.add_argument('--fault', dest='faults', action='append', default=[], metavar='SPEC',
+                        help='inject a fault, TARGET:KIND=ARGS: sonar:blackout=T0:T1, '
+                             'sonar:dropout=P, rudder:stuck=T, rudder:offset=DEG, rudder:delay=S '
+                             '(repeatable; added to the scenario\'s faults: list; docs/faults.md)')
+
+
+def apply_fault_args(scenario: Scenario, args: argparse.Namespace) -> Scenario:
+    """``scenario`` with the ``--fault`` specs appended to its own ``faults`` (each checked
+    first: a ConfigError naming the bad ``--fault``), the one way ``local`` and ``run`` merge them."""
+    extra = parse_fault_args(getattr(args, 'faults', None) or [])
+    if not extra:
+        return scenario
+    if scenario.vertical:
+        raise ConfigError('--fault', '', 'faults are planar so far (docs/faults.md); the scenario '
+                          'is vertical: true')
+    specs = list(scenario.faults.specs) + extra
+    return replace(scenario, faults=parse_faults(specs, f'{scenario.source} with --fault'))

@@ -5,17 +5,20 @@ import argparse
 import json
 from pathlib import Path
 
-from ..results import format_summary, format_summary3d, json_ready, summarize, summarize3d, write_csv
+from ..results import (degraded_json, format_degraded, format_summary, format_summary3d, json_ready,
+                       summarize, summarize3d, write_csv)
 from ..runner import compile_scenario, run
 from ..analysis.runs import sidecar_path, write_sidecar
 from ..scenario import Scenario
-from .common import add_scenario_arguments, check_writable, scenario_from_args
+from .common import (add_fault_arguments, add_scenario_arguments, apply_fault_args, check_writable,
+                     scenario_from_args)
 
 HELP = 'run a scenario in-process (no ROS processes) and print its summary'
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_scenario_arguments(parser)
+    add_fault_arguments(parser)
     parser.add_argument('--out', type=Path, metavar='FILE.csv', help='write the time series as CSV, and the resolved scenario beside it '
                              'as FILE.scenario.yaml (what remus-sim metrics/plot read)')
     parser.add_argument('--json', action='store_true', help='print the summary as one JSON object')
@@ -23,7 +26,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    scenario = scenario_from_args(args)
+    scenario = apply_fault_args(scenario_from_args(args), args)
     if args.out is not None:
         check_writable(args.out, args.force)
         check_writable(sidecar_path(args.out), args.force)
@@ -35,10 +38,13 @@ def main(args: argparse.Namespace) -> int:
         write_sidecar(args.out, scenario)
     metrics = summarize(scenario, log)
     if args.json:
-        doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json()}
+        doc = {'scenario': scenario.name, 'mode': scenario.mode, **metrics.as_json(),
+               **degraded_json(scenario, log.degraded)}
         print(json.dumps(json_ready(doc)))
     else:
         print(format_summary(scenario, metrics))
+        if log.degraded:
+            print(format_degraded(log.degraded))
     return 0 if log.completed and not metrics.collision else 1
 
 

@@ -30,9 +30,10 @@ from typing import TYPE_CHECKING, Any
 
 from ..launch.node_params import NODE_NAMES, node_args
 from ..metrics3d import RunMetrics3D
-from ..results import format_summary, format_summary3d, json_ready
+from ..results import degraded_json, format_summary, format_summary3d, json_ready
 from ..scenario import Scenario
-from .common import add_scenario_arguments, check_writable, scenario_from_args
+from .common import (add_fault_arguments, add_scenario_arguments, apply_fault_args, check_writable,
+                     scenario_from_args)
 from .errors import UsageError
 
 if TYPE_CHECKING:
@@ -45,6 +46,7 @@ HELP = 'run a scenario through the ROS 2 nodes (one process each) and print its 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_scenario_arguments(parser, mode_flag='--scenario-mode')
+    add_fault_arguments(parser)
     parser.add_argument('--mode', choices=('lockstep', 'realtime'), default='lockstep',
                         help='lockstep: deterministic, as fast as the middleware allows (default); '
                              'realtime: paced by the wall clock')
@@ -123,7 +125,7 @@ def main(args: argparse.Namespace) -> int:
     # through exec: the nodes would then not stop on the SIGINT this launcher ends them with (a
     # handled signal is reset on exec), and every stop would wait out the SIGTERM deadline.
     signal.signal(signal.SIGINT, signal.default_int_handler)
-    scenario = scenario_from_args(args)
+    scenario = apply_fault_args(scenario_from_args(args), args)
     if args.rate <= 0.0:
         raise UsageError(f'--rate must be > 0, got {args.rate}')
     if args.timeout <= 0.0:
@@ -185,6 +187,7 @@ def main(args: argparse.Namespace) -> int:
     metrics = summarize_run(scenario, run_dir, result.outcome)
     doc = {'scenario': scenario.name, 'mode': scenario.mode,
            **({'vertical': True} if scenario.vertical else {}), **metrics.as_json()}
+    doc.update(degraded_json(scenario, result.outcome.get('degraded', [])))
     states = int(result.outcome.get('states', 0))
     run_info['steps_per_s'] = states / result.wall if result.wall > 0 else None
     health = _realtime_health(run_dir)  # realtime runs only: how well the loop kept up (issue 13)

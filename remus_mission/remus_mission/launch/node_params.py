@@ -93,7 +93,20 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
                       s.point_target_strength)
         out['sonar'].update(seed=s.seed, dt=s.dt)
         out['sonar']['obstacles']['target_strength'] = [float(v) for v in ts]
+    _add_faults(s, out, mode)
     return out
+
+
+def _add_faults(s: Scenario, params: dict[str, dict[str, Any]], mode: Mode) -> None:
+    """The scenario's faults (issue 13) as the sonar's and the dynamics' ``faults.*`` (the
+    autopilot's ``on_sonar_loss`` is in its ``autopilot`` block); nothing without faults, so a
+    run without them has exactly the parameters it had."""
+    if s.faults.sonar.enabled:
+        params['sonar'].update(seed=s.seed, dt=s.dt, mode=mode,
+                               faults={'blackout': [float(v) for v in s.faults.sonar.blackout],
+                                       'dropout': float(s.faults.sonar.dropout)})
+    if s.faults.rudder.enabled:
+        params['dynamics']['faults'] = to_mapping(s.faults.rudder)
 
 
 def _add_vertical(s: Scenario, params: dict[str, dict[str, Any]]) -> None:

@@ -41,6 +41,8 @@ __all__ = [
     'ack_cdr', 'ack_from_cdr', 'clock_cdr', 'contacts_from_cdr', 'debug_cdr', 'debug_from_cdr',
     'laserscan_cdr', 'odometry_cdr', 'pointcloud_cdr', 'pose_cdr', 'rudder_cdr', 'rudder_from_cdr',
     'state_from_ned_cdr', 'state_ned_cdr',
+    # issue 13: the lost-ping cloud (contract.LOST_PING_HEIGHT)
+    'lost_ping_cdr', 'ping_from_cdr',
 ]
 
 FloatArray = npt.NDArray[np.float64]
@@ -59,6 +61,7 @@ _NP_OF_FIELD = {PointField.INT8: 'i1', PointField.UINT8: 'u1', PointField.INT16:
                 PointField.UINT16: 'u2', PointField.INT32: 'i4', PointField.UINT32: 'u4',
                 PointField.FLOAT32: 'f4', PointField.FLOAT64: 'f8'}
 _LEVEL_OK = b'\x00'
+_LEVEL_WARN = b'\x01'
 _LEVEL_ERROR = b'\x02'
 
 
@@ -292,6 +295,39 @@ def contacts_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray]:
         raise ConvertError(f'{c.POINTS.name}: {exc}') from None
     return (_check_stamp(view.ns, c.POINTS.name),
             *contacts_from_pointcloud(view))  # type: ignore[arg-type]
+
+
+def lost_ping_cdr(ns: int, frame: str = c.FRAME_SONAR) -> bytes:
+    """The cloud marking the ping at ``ns`` as lost (:data:`contract.LOST_PING_HEIGHT`): height
+    0, width 0, the usual fields, no data."""
+    from rclpy.serialization import serialize_message
+    msg = PointCloud2()
+    msg.header.stamp = time_msg(ns)
+    msg.header.frame_id = frame
+    msg.height, msg.width = c.LOST_PING_HEIGHT, 0
+    msg.fields = list(_POINT_FIELDS)
+    msg.is_bigendian = False
+    msg.point_step, msg.row_step = _POINT_DTYPE.itemsize, 0
+    msg.is_dense = True
+    data: bytes = serialize_message(msg)
+    return data
+
+
+def ping_from_cdr(data: bytes) -> tuple[int, FloatArray, FloatArray, bool]:
+    """``(stamp ns, range, bearing, lost)``: :func:`contacts_from_cdr`, and whether the cloud is
+    the lost-ping marker (height :data:`contract.LOST_PING_HEIGHT`, width 0; no contacts)."""
+    std = _CLOUD.read(data)
+    if std is not None:  # height 1: a ping made, empty or not
+        return (_check_stamp(std[0], c.POINTS.name), std[1]['range'].astype(np.float64),
+                bearing_flu_to_frd(std[1]['bearing']), False)
+    try:
+        view = cdr.read_point_cloud(data)
+    except cdr.CdrError as exc:
+        raise ConvertError(f'{c.POINTS.name}: {exc}') from None
+    ns = _check_stamp(view.ns, c.POINTS.name)
+    if view.height == c.LOST_PING_HEIGHT and view.width == 0:
+        return ns, np.empty(0), np.empty(0), True
+    return (ns, *contacts_from_pointcloud(view), False)  # type: ignore[arg-type]
 
 
 def contacts_from_pointcloud(msg: PointCloud2) -> tuple[FloatArray, FloatArray]:
@@ -575,16 +611,20 @@ def obstacle_markers(names: Sequence[str], points: Sequence[FloatArray], spacing
     return out
 
 
-def status_msg(state: str, waypoint: int, waypoints: int, t: float, reason: str = '') -> DiagnosticStatus:
-    """Mission status (keys :data:`contract.STATUS_KEYS`); level ERROR when aborted."""
+def status_msg(state: str, waypoint: int, waypoints: int, t: float, reason: str = '',
+               degraded: str = '') -> DiagnosticStatus:
+    """Mission status (keys :data:`contract.STATUS_KEYS`); level ERROR when aborted, WARN while
+    ``degraded`` (the reason, '' when not)."""
     if state not in c.MISSION_STATES:
         raise ValueError(f'mission state must be one of {c.MISSION_STATES}, got {state!r}')
     out = DiagnosticStatus()
-    out.level = _LEVEL_ERROR if state == 'aborted' else _LEVEL_OK
+    out.level = _LEVEL_ERROR if state == 'aborted' else _LEVEL_WARN if degraded else _LEVEL_OK
     out.name = 'remus_mission'
     out.message = state if not reason else f'{state}: {reason}'
+    if degraded:
+        out.message += f' (degraded: {degraded})'
     out.values = [KeyValue(key=k, value=str(v)) for k, v in
-                  zip(c.STATUS_KEYS, (state, waypoint, waypoints, repr(t), reason))]
+                  zip(c.STATUS_KEYS, (state, waypoint, waypoints, repr(t), reason, degraded))]
     return out
 
 
