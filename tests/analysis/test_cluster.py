@@ -11,6 +11,8 @@ from pathlib import Path
 
 import pytest
 
+pytestmark = pytest.mark.leaves_threads
+
 from remus_mission.analysis.batch import make_plan, run_batch, summarize_rows, write_rows
 from remus_mission.analysis.executors import DaskExecutor, ExecutorError
 from remus_mission.analysis.fields import FieldSpec

@@ -34,7 +34,28 @@ def contract_messages(ns: int) -> dict[str, object]:
         c.RUDDER.name: cv.rudder_msg(ns, 0.1),
         c.DEBUG.name: cv.debug_msg([t] + [0.0] * (len(c.DEBUG_FIELDS) - 1)),
         c.ACK.name: cv.ack_msg(ns, 'recorder'),
+        c.DIAGNOSTICS.name: _diagnostics(ns),
     }
+
+
+def _diagnostics(ns: int):
+    from builtin_interfaces.msg import Time
+    from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+    msg = DiagnosticArray()
+    msg.header.stamp = Time(sec=ns // 10**9, nanosec=ns % 10**9)
+    msg.status = [DiagnosticStatus(level=b'\x01', name=c.HEALTH_STATUS, message='m', hardware_id='h',
+                                   values=[KeyValue(key='held_steps', value='3'),
+                                           KeyValue(key='lateness_ms.p99', value='0.25')])]
+    return msg
+
+
+def test_a_diagnostic_array_from_rclpy_reads_back_with_the_contracts_reader():
+    from remus_msgs_py.cdr import read_diagnostic_array
+    ns, statuses = read_diagnostic_array(serialize_message(_diagnostics(NS)))
+    assert ns == NS and len(statuses) == 1
+    s = statuses[0]
+    assert (s.level, s.name, s.message, s.hardware_id) == (1, c.HEALTH_STATUS, 'm', 'h')
+    assert s.values == (('held_steps', '3'), ('lateness_ms.p99', '0.25'))
 
 
 @pytest.mark.parametrize('topic', [t.name for t in c.TOPICS])

@@ -74,9 +74,11 @@ def realtime_health(path: Path) -> dict[str, Any] | None:
     """The realtime health of a recorded realtime run: the last ``/diagnostics`` status the
     dynamics published (``contract.HEALTH_STATUS``), as its summary; None if the bag has none
     (a lockstep run, or a recording without ``/diagnostics``)."""
-    from ..recording.bag import BagError, iter_raw
+    from ..recording.bag import BagError, bag_info, iter_raw
     last = None
     try:
+        if DIAGNOSTICS.name not in {t.name for t in bag_info(path).topics}:
+            return None
         for msg in iter_raw(path, [DIAGNOSTICS.name]):
             try:
                 _, statuses = read_diagnostic_array(msg.data)
