@@ -18,7 +18,8 @@ import numpy.typing as npt
 
 __all__ = ['BatchAvoidance', 'BatchController', 'BatchDepth', 'BatchVertical', 'DECISIONS',
            'batch_avoidance_speed', 'batch_avoidance_term', 'batch_depth_command',
-           'batch_guard_depth', 'batch_heading_error', 'batch_line_of_sight',
+           'batch_guard_depth', 'batch_heading_error', 'batch_level_elevation',
+           'batch_line_of_sight',
            'batch_over_or_around', 'batch_resolve_avoidance', 'batch_rudder', 'batch_stern_plane',
            'batch_vertical_avoidance_term', 'batch_waypoint_reached', 'bearing_weights',
            'increase_weight_flags', 'range_weights']
@@ -301,3 +302,13 @@ def batch_avoidance_speed(u_cruise: FloatArray, psi_oa: FloatArray, z_oa: FloatA
     activity = np.maximum(np.abs(psi_oa) / full_psi_oa, np.abs(z_oa) / full_z_oa)
     activity = np.where(activity > 1.0, 1.0, activity)
     return np.where(enabled != 0.0, u_cruise * (1.0 - (1.0 - slow_fraction) * activity), u_cruise)
+
+
+def batch_level_elevation(elevation: FloatArray, bearing: FloatArray, theta: FloatArray
+                          ) -> FloatArray:
+    """:func:`.autopilot3d.level_elevation` per contact (k,): ``theta`` [rad] is each contact's
+    run's pitch; a contact of a level run (theta == 0) keeps its elevation itself."""
+    if elevation.size == 0:
+        return elevation
+    s = np.sin(theta) * np.cos(elevation) * np.cos(bearing) + np.cos(theta) * np.sin(elevation)
+    return np.where(theta == 0.0, elevation, np.arcsin(np.clip(s, -1.0, 1.0)))

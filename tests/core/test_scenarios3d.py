@@ -1,6 +1,7 @@
 """The four 3-D scenarios through remus-sim local, the CSV and metrics path, the refusals of the
 planar-only commands, and every bad 3-D input as one line naming the file and the field."""
 import contextlib
+import csv
 import io
 import json
 import shutil
@@ -105,14 +106,34 @@ def test_a_planar_scenario_resolves_as_before_without_3d_keys():
     assert set(m['waypoints'][0]) == {'north', 'east', 'watch_radius'}
 
 
-def test_batch_refuses_a_3d_scenario_with_one_line(capsys, tmp_path, monkeypatch):
-    """``remus-sim run`` takes a 3-D scenario (tests/ros/test_equality.py); the batch core is planar."""
-    monkeypatch.chdir(tmp_path)
-    assert cli_main(['batch', 'depth_change', '--out', 'never.csv']) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1
-    assert 'depth_change.yaml: vertical: 3-D scenarios are not supported by remus-sim' in err
-    assert not any(tmp_path.iterdir())
+def test_batch_takes_a_3d_scenario_and_its_rows_are_locals_summary(capsys, tmp_path):
+    """``--field none``: every row is the scenario itself, run by the 3-D batch core; its row
+    carries the planar columns and the 3-D ones, as ``local``'s summary gives them."""
+    out = tmp_path / 'rows.csv'
+    assert cli_main(['batch', 'mixed_height_field', '--runs', '2', '--field', 'none',
+                     '--workers', '1', '--no-progress', '--out', str(out)]) == 0
+    capsys.readouterr()
+    code, local = _json(capsys, ['local', 'mixed_height_field', '--json'])
+    assert code == 0
+    with open(out, newline='') as fh:
+        rows = list(csv.DictReader(fh))
+    assert len(rows) == 2
+    for row in rows:
+        assert row['outcome'] == 'success' and row['completed'] == 'true'
+        assert row['collision'] == str(local['collision']).lower()
+        assert float(row['mission_time']) == local['mission_time']
+        assert int(row['waypoints_reached']) == local['waypoint_count']
+        for key, want in (('clearance', local['min_clearance']),
+                          ('min_altitude', local['min_altitude']),
+                          ('seabed_clearance', local['seabed_clearance']),
+                          ('max_pitch_deg', local['max_pitch_deg']),
+                          ('depth_error_max', max(local['depth_error_max'])),
+                          ('path_length', local['path_length']),
+                          ('over_time', local['over_time']),
+                          ('around_time', local['around_time'])):
+            assert float(row[key]) == pytest.approx(want, abs=1e-9), key
+        assert int(row['rudder_reversals_deadband']) == local['rudder_reversals_deadband']
+        assert int(row['stern_plane_reversals_deadband']) == local['stern_plane_reversals_deadband']
 
 
 def test_plot_of_a_3d_run_has_the_depth_profile(tmp_path, capsys, seamount):

@@ -10,7 +10,9 @@ mixed with field-to-field scatter) and any row can be rebuilt alone (:func:`expo
 The runs are cut into fixed chunks of ``chunk`` replicates, each simulated by the batch core
 (:mod:`.batch_core`) in one call; an executor (:mod:`.executors`: this process, a local process
 pool, a Dask cluster) runs them and they are put back in row order. The chunks do not depend on
-the engine or the number of workers, so the rows are identical for any of them.
+the engine or the number of workers, so the rows are identical for any of them. A 3-D
+scenario (``vertical: true``) runs through :mod:`.batch_core3d`; its fields stand at the start
+depth and its rows add :data:`ROW_FIELDS3D` (docs/vertical-plane.md, "Batch").
 """
 from __future__ import annotations
 
@@ -25,25 +27,35 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from remus_msgs_py.params import ConfigError
+from remus_sonar.gated3d import compile_fan3d
 from remus_sonar.sonar import Sonar
 
-from ..obstacles import compile_obstacles
+from ..obstacles import compile_obstacles, compile_world
 from ..runner import Simulation, compile_scenario
+from ..runner3d import Simulation3D, compile_scenario3d
 from ..scenario import Scenario, resolved_mapping, scenario_from_mapping
 from .batch_core import simulate_fleet
+from .batch_core3d import BatchResult3D, simulate_fleet3d
 from .executors import Executor, local_executor
 from .fields import FieldSpec, random_field, run_generator
 from .fleet import pack
+from .fleet3d import pack3d
 from .sweep import Sweep, SweepError, combinations, overrides_for
 
-__all__ = ['BatchPlan', 'ROW_FIELDS', 'export_run', 'make_plan', 'run_batch', 'summarize_rows',
-           'write_rows']
+__all__ = ['BatchPlan', 'ROW_FIELDS', 'ROW_FIELDS3D', 'export_run', 'make_plan', 'run_batch',
+           'summarize_rows', 'write_rows']
 
 ROW_FIELDS = ('run', 'combination', 'replicate', 'seed', 'outcome', 'completed', 'collision',
               'mission_time', 'duration', 'waypoints_reached', 'clearance', 'rudder_reversals',
               'rudder_reversals_deadband', 'saturated_fraction', 'psi_oa_max_deg',
               'psi_oa_active_fraction', 'path_length', 'steps', 'clusters', 'points')
 """CSV columns after ``run``..``seed`` come the swept keys, then the outcome columns."""
+ROW_FIELDS3D = ('depth_error_max', 'depth_error_rms', 'min_altitude', 'seabed_clearance',
+                'max_pitch_deg', 'min_depth', 'max_depth', 'stern_plane_reversals_deadband',
+                'stern_plane_saturated_time', 'over_time', 'around_time', 'guarded_time')
+"""The columns a 3-D batch adds after :data:`ROW_FIELDS` (docs/vertical-plane.md, "Batch"):
+the depth errors are the largest over the legs; ``clearance`` is the hull's 3-D clearance and
+``collision`` the 3-D one (:mod:`remus_mission.metrics3d`); NaN for what a run never met."""
 
 
 @dataclass(frozen=True)
@@ -96,8 +108,14 @@ def _field_scenario(plan: BatchPlan, s: Scenario, replicate: int) -> Scenario:
     specs = random_field(plan.field, (s.start.north, s.start.east),
                          [(w.north, w.east) for w in s.waypoints],
                          run_generator(plan.seed, replicate))
-    return dataclasses.replace(s, obstacles=compile_obstacles(specs, s.obstacle_layout),  # type: ignore[arg-type]
-                               obstacle_specs=specs)
+    obstacles = compile_obstacles(specs, s.obstacle_layout)  # type: ignore[arg-type]
+    if not s.vertical or s.world is None:
+        return dataclasses.replace(s, obstacles=obstacles, obstacle_specs=specs)
+    # 3-D: the field replaces every obstacle (clusters and shapes) and stands at the start
+    # depth, as compile_world stands a scenario's clusters; the seabed stays.
+    world = compile_world(obstacles, [], [], s.world.seabed, depth=s.start.depth,
+                          spacing=s.sample_spacing)
+    return dataclasses.replace(s, obstacles=obstacles, obstacle_specs=specs, world=world)
 
 
 def export_run(plan: BatchPlan, row: int) -> dict[str, Any]:
@@ -118,32 +136,80 @@ def _chunk(job: tuple[BatchPlan, int, int, int]) -> list[dict[str, Any]]:
     plan, c, first, last = job
     combo = plan.combos[c]
     s = _combo_scenario(plan, combo)
+    if s.vertical:
+        return _chunk3d(plan, c, s, first, last)
     base = compile_scenario(s)
     sims: list[Simulation] = []
     for i in range(first, last):
         sf = _field_scenario(plan, s, i)
         sims.append(dataclasses.replace(base, scenario=sf, sonar=Sonar.from_params(s.sonar, sf.points)))
     res = simulate_fleet(pack(sims))
+    return [_row(plan, c, i, res, k, sims[k].scenario) for k, i in enumerate(range(first, last))]
+
+
+def _row(plan: BatchPlan, c: int, i: int, res: Any, k: int, s: Scenario) -> dict[str, Any]:
+    """Row of replicate ``i`` of combination ``c``: run ``k`` of the fleet's result ``res``."""
+    collided, done = bool(res.collision[k]), bool(res.completed[k])
+    return {
+        'run': c * plan.runs + i, 'combination': c, 'replicate': i, 'seed': plan.seed,
+        **plan.combos[c],
+        'outcome': 'collision' if collided else ('success' if done else 'timeout'),
+        'completed': done, 'collision': collided,
+        'mission_time': float(res.mission_time[k]), 'duration': float(res.duration[k]),
+        'waypoints_reached': int(res.waypoints_reached[k]),
+        'clearance': float(res.clearance[k]),
+        'rudder_reversals': int(res.rudder_reversals[k]),
+        'rudder_reversals_deadband': int(res.rudder_reversals_deadband[k]),
+        'saturated_fraction': float(res.saturated_fraction[k]),
+        'psi_oa_max_deg': math.degrees(float(res.psi_oa_max[k])),
+        'psi_oa_active_fraction': float(res.psi_oa_active_fraction[k]),
+        'path_length': float(res.path_length[k]), 'steps': int(res.steps[k]),
+        'clusters': len(s.obstacles), 'points': len(s.points),
+    }
+
+
+def _chunk3d(plan: BatchPlan, c: int, s: Scenario, first: int, last: int) -> list[dict[str, Any]]:
+    """:func:`_chunk` of a 3-D combination: the 3-D batch core, the planar row plus
+    :data:`ROW_FIELDS3D`; ``points`` counts the world's points (shapes sampled)."""
+    base = compile_scenario3d(s)
+    sims: list[Simulation3D] = []
+    for i in range(first, last):
+        sf = _field_scenario(plan, s, i)
+        if sf is s:
+            sims.append(base)
+            continue
+        assert sf.world is not None
+        fan = compile_fan3d(s.sonar, sf.world.points, sf.world.seabed, base.sonar_reach)
+        sims.append(dataclasses.replace(base, scenario=sf, fan=fan, sonar=fan.sonar,
+                                        open_water=fan.open_water))
+    res = simulate_fleet3d(pack3d(sims))
     rows = []
     for k, i in enumerate(range(first, last)):
-        collided, done = bool(res.collision[k]), bool(res.completed[k])
-        rows.append({
-            'run': c * plan.runs + i, 'combination': c, 'replicate': i, 'seed': plan.seed,
-            **combo,
-            'outcome': 'collision' if collided else ('success' if done else 'timeout'),
-            'completed': done, 'collision': collided,
-            'mission_time': float(res.mission_time[k]), 'duration': float(res.duration[k]),
-            'waypoints_reached': int(res.waypoints_reached[k]),
-            'clearance': float(res.clearance[k]),
-            'rudder_reversals': int(res.rudder_reversals[k]),
-            'rudder_reversals_deadband': int(res.rudder_reversals_deadband[k]),
-            'saturated_fraction': float(res.saturated_fraction[k]),
-            'psi_oa_max_deg': math.degrees(float(res.psi_oa_max[k])),
-            'psi_oa_active_fraction': float(res.psi_oa_active_fraction[k]),
-            'path_length': float(res.path_length[k]), 'steps': int(res.steps[k]),
-            'clusters': len(sims[k].scenario.obstacles), 'points': len(sims[k].scenario.points),
-        })
+        sk = sims[k].scenario
+        row = _row(plan, c, i, res.planar, k, sk)
+        row['points'] = len(sk.world.points) if sk.world is not None else 0
+        row['clusters'] = len(sk.world.names) if sk.world is not None else 0
+        row.update(_row3d(res, k))
+        rows.append(row)
     return rows
+
+
+def _row3d(res: BatchResult3D, k: int) -> dict[str, Any]:
+    def largest(a: Any) -> float:
+        seen = a[k][np.isfinite(a[k])]
+        return float(seen.max()) if seen.size else math.nan
+    return {
+        'depth_error_max': largest(res.depth_error_max),
+        'depth_error_rms': largest(res.depth_error_rms),
+        'min_altitude': float(res.min_altitude[k]),
+        'seabed_clearance': float(res.seabed_clearance[k]),
+        'max_pitch_deg': math.degrees(float(res.max_pitch[k])),
+        'min_depth': float(res.min_depth[k]), 'max_depth': float(res.max_depth[k]),
+        'stern_plane_reversals_deadband': int(res.stern_plane_reversals_deadband[k]),
+        'stern_plane_saturated_time': float(res.stern_plane_saturated_time[k]),
+        'over_time': float(res.over_time[k]), 'around_time': float(res.around_time[k]),
+        'guarded_time': float(res.guarded_time[k]),
+    }
 
 
 def _jobs(plan: BatchPlan, chunk: int) -> list[tuple[BatchPlan, int, int, int]]:
@@ -190,6 +256,8 @@ def run_batch(plan: BatchPlan, *, workers: int = 1, chunk: int | None = None,
 def write_rows(path: Path, rows: Sequence[Mapping[str, Any]], sweeps: Sequence[Sweep]) -> None:
     """One CSV row per run: ROW_FIELDS with the swept keys after ``seed``; floats round-trip."""
     head = list(ROW_FIELDS[:4]) + [s.key for s in sweeps] + list(ROW_FIELDS[4:])
+    if rows and ROW_FIELDS3D[0] in rows[0]:  # a 3-D batch: its columns after the planar ones
+        head += list(ROW_FIELDS3D)
     with open(path, 'w', newline='', encoding='utf-8') as fh:
         out = csv.writer(fh)
         out.writerow(head)

@@ -19,7 +19,7 @@ import yaml
 
 from ..analysis.fields import FieldError, FieldSpec, parse_field
 from ..results import json_ready
-from ..scenario import require_ideal_sonar, require_planar
+from ..scenario import require_ideal_sonar
 from .common import add_scenario_arguments, check_writable, scenario_from_args
 from .errors import UsageError
 
@@ -77,7 +77,6 @@ def main(args: argparse.Namespace) -> int:
         field = None if args.field.strip().lower() == 'none' else parse_field(args.field)
         sweeps = [parse_sweep(s) for s in args.sweep]
         scenario = scenario_from_args(args)
-        require_planar(scenario, 'batch')  # issue 11: the batch core is planar until its integration
         require_ideal_sonar(scenario, 'batch')  # issue 12: and its sonar is the ideal one
         plan = make_plan(scenario, sweeps, field, runs=args.runs, seed=args.seed)
         if args.export_run is not None:
