@@ -3,8 +3,8 @@ and one connected client, alternated in the same invocation (issue 14: goal, at 
 
     .venv/bin/python bench/bench_foxglove.py [--repeat 3] [--scenario appendix_a]
 
-Each repetition runs ``remus-sim run SCENARIO --no-record`` and ``remus-sim run SCENARIO
---no-record --foxglove 0`` with a WebSocket client that connects as soon as the bridge serves,
+Each repetition runs ``remus-sim run SCENARIO`` and ``remus-sim run SCENARIO --foxglove 0``,
+with the recorder (the default run) and then with ``--no-record``, the latter with a WebSocket client that connects as soon as the bridge serves,
 subscribes to every channel and reads every message (as Foxglove does). The lockstep rate is
 the summary's ``steps_per_s``; printed: medians and their ratio. Nothing asserts a time.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -50,10 +51,11 @@ def _client(log: Path, stop: threading.Event, counts: list[int]) -> None:
                 counts[0] += 1
 
 
-def one_run(scenario: str, folder: Path, viewer: bool) -> tuple[float, int]:
+def one_run(scenario: str, folder: Path, viewer: bool, record: bool) -> tuple[float, int]:
     """(steps/s of the run, messages the client received)."""
     stop, counts = threading.Event(), [0]
-    argv = [str(BIN / 'remus-sim'), 'run', scenario, '--no-record', '--json', '--run-dir', str(folder)]
+    argv = [str(BIN / 'remus-sim'), 'run', scenario, '--json', '--run-dir', str(folder),
+            *(() if record else ('--no-record',))]
     thread = None
     if viewer:
         argv += ['--foxglove', '0']
@@ -73,19 +75,22 @@ def main() -> None:
     parser.add_argument('--repeat', type=int, default=3)
     parser.add_argument('--scenario', default='appendix_a')
     args = parser.parse_args()
-    plain, viewed, received = [], [], []
-    with tempfile.TemporaryDirectory() as tmp:
-        for i in range(args.repeat):
-            plain.append(one_run(args.scenario, Path(tmp) / f'plain{i}', False)[0])
-            rate, n = one_run(args.scenario, Path(tmp) / f'viewed{i}', True)
-            viewed.append(rate)
-            received.append(n)
-    a, b = statistics.median(plain), statistics.median(viewed)
-    print(f'{args.scenario}, lockstep, median of {args.repeat}')
-    print(f'  without the bridge            {a:8.0f} steps/s   ({", ".join(f"{v:.0f}" for v in plain)})')
-    print(f'  bridge + one client           {b:8.0f} steps/s   ({", ".join(f"{v:.0f}" for v in viewed)})')
-    print(f'  ratio                         {b / a:8.2f}   (goal >= 0.90); client received '
-          f'{statistics.median(received):.0f} messages')
+    print(f'{args.scenario}, lockstep, median of {args.repeat}, load average {os.getloadavg()[0]:.1f}')
+    for record in (True, False):
+        plain, viewed, received = [], [], []
+        with tempfile.TemporaryDirectory() as tmp:
+            for i in range(args.repeat):
+                plain.append(one_run(args.scenario, Path(tmp) / f'plain{i}', False, record)[0])
+                rate, n = one_run(args.scenario, Path(tmp) / f'viewed{i}', True, record)
+                viewed.append(rate)
+                received.append(n)
+        a, b = statistics.median(plain), statistics.median(viewed)
+        what = 'with the recorder (the default run)' if record else 'with --no-record'
+        print(f' {what}')
+        print(f'  without the bridge            {a:8.0f} steps/s   ({", ".join(f"{v:.0f}" for v in plain)})')
+        print(f'  bridge + one client           {b:8.0f} steps/s   ({", ".join(f"{v:.0f}" for v in viewed)})')
+        print(f'  ratio                         {b / a:8.2f}   (goal >= 0.90); client received '
+              f'{statistics.median(received):.0f} messages')
 
 
 if __name__ == '__main__':
