@@ -19,11 +19,10 @@ import argparse
 import dataclasses
 import os
 import time
-from typing import Callable
 
 import numpy as np
 
-from bench_core3d import SCENARIOS_3D, vertical_twin
+from bench_core3d import SCENARIOS_3D, interleaved, vertical_twin
 from remus_mission.analysis.batch_core import simulate_fleet
 from remus_mission.analysis.batch_core3d import simulate_fleet3d
 from remus_mission.analysis.fields import FieldSpec, random_field, run_generator
@@ -67,17 +66,6 @@ def vertical_fleet(mode: str, runs: int, seed: int):
         sims.append(dataclasses.replace(base, scenario=sf, fan=fan, sonar=fan.sonar,
                                         open_water=fan.open_water))
     return pack3d(sims)
-
-
-def interleaved(repeat: int, fns: dict[str, Callable[[], object]]) -> dict[str, float]:
-    """Shortest process CPU time [s] of each function over ``repeat`` interleaved rounds."""
-    best = {k: float('inf') for k in fns}
-    for _ in range(repeat):
-        for k, fn in fns.items():
-            t0 = time.process_time()
-            fn()
-            best[k] = min(best[k], time.process_time() - t0)
-    return best
 
 
 def bench_same_mission(runs: int, repeat: int, seed: int) -> None:

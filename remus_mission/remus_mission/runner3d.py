@@ -22,7 +22,7 @@ from __future__ import annotations
 import itertools
 import math
 from dataclasses import dataclass
-from typing import Any, Callable, Sequence
+from typing import Any, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -31,10 +31,9 @@ from remus_autopilot.autopilot import Command
 from remus_autopilot.autopilot3d import (DECISIONS, Autopilot3D, Command3D, build_autopilot3d,
                                          initial_state3d, step3d)
 from remus_dynamics.diving import DivingState
-from remus_dynamics.integrators import Stepper
 from remus_dynamics.model import Current, VehicleState
 from remus_dynamics.params import FinsParams
-from remus_dynamics.plant3d import (SPEED_STEP, DivingStepper, Vehicle3D, advance3d, apply_fins,
+from remus_dynamics.plant3d import (SPEED_STEP, Vehicle3D, advance3d, apply_fins,
                                     compile_vehicle3d, fin_angles, initial_plant3d)
 from remus_sonar.fan3d import Contacts3D, Sonar3D, ping_3d
 from remus_sonar.gated3d import (NOT_QUIET, Fan3D, Quiet, compile_fan3d, ping_pitch,
@@ -65,7 +64,7 @@ COLUMNS3D = COLUMNS + EXTRA_COLUMNS
 @dataclass(frozen=True)
 class Simulation3D:
     """A 3-D scenario compiled: autopilot, sonar (``open_water`` the same fan without the
-    seabed; both in ``fan``), the ``vehicle`` compiled for 3-D steps (``steering(u)`` /
+    seabed; both in ``fan``), the ``vehicle`` compiled for 3-D steps (its ``steering(u)`` /
     ``diving(u)`` the steppers of u's speed step, built on first use and memoised: each is a
     pure function of the step, so reruns stay bit-identical)."""
 
@@ -76,11 +75,6 @@ class Simulation3D:
     sonar_reach: float
     dt: float
     steps: int
-    current: Current
-    steering: Callable[[float], Stepper]
-    diving: Callable[[float], DivingStepper]
-    surge: Callable[[float, float], float]
-    scheduled_speed: Callable[[float], float]
     vehicle: Vehicle3D
     fan: Fan3D
 
@@ -113,8 +107,7 @@ def compile_scenario3d(s: Scenario) -> Simulation3D:
     v = compile_vehicle3d(s.vehicle, s.dt, integrator=s.dynamics.integrator,
                           substeps=s.dynamics.substeps, current=current)
     return Simulation3D(s, ap, fan.sonar, fan.open_water, reach, s.dt,
-                        int(math.floor(s.duration / s.dt + 1e-9)), current, v.steering, v.diving,
-                        v.surge, v.scheduled, v, fan)
+                        int(math.floor(s.duration / s.dt + 1e-9)), v, fan)
 
 
 def gated_ping(sim: Simulation3D, quiet: Quiet, x: VehicleState, xd: DivingState

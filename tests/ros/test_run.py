@@ -17,7 +17,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from remus_mission.launch.locks import claim
+from remus_mission.launch.cpu import free_cpus
 from remus_mission.launch.procs import tail
 from remus_mission.runner import compile_scenario, run
 from remus_mission.scenario import load_scenario
@@ -29,15 +29,6 @@ OBSTACLE = str(DATA / 'short_obstacle.yaml')
 STRAIGHT = str(DATA / 'short_straight.yaml')
 
 
-def free_cpus() -> int:
-    """How many of our CPUs no other remus-sim run holds right now (each claimed and given back)."""
-    free = 0
-    for n in os.sched_getaffinity(0):
-        held = claim(f'cpu-{n}')
-        if held is not None:
-            free += 1
-            held.release()
-    return free
 
 
 def test_a_run_completes_prints_the_local_summary_and_leaves_its_folder(tmp_path):

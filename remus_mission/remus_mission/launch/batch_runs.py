@@ -33,9 +33,8 @@ import yaml
 
 from ..results import json_ready
 from ..scenario import scenario_from_mapping
-from .cpu import pin_nodes
+from .cpu import free_cpus, pin_nodes
 from .domain import acquire_domain
-from .locks import claim
 from .node_params import NODE_NAMES
 from .orchestrate import RunPlan, execute, summarize_run
 from .procs import ProcessSpec, tail
@@ -66,17 +65,6 @@ class SuiteRequest:
     record: bool = False
     pin: bool = True
     spawn: str = 'fork'
-
-
-def free_cpus() -> int:
-    """How many of our CPUs no remus-sim run holds right now (each claimed and given back)."""
-    free = 0
-    for n in os.sched_getaffinity(0):
-        held = claim(f'cpu-{n}')
-        if held is not None:
-            free += 1
-            held.release()
-    return free
 
 
 def run_one(req: SuiteRequest) -> dict[str, Any]:

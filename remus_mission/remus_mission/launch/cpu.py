@@ -16,7 +16,7 @@ from typing import Mapping, NamedTuple, Sequence
 
 from .locks import Claim, claim
 
-__all__ = ['SAMPLE', 'Pinning', 'acquire_cpu', 'idle_ticks', 'least_busy_first', 'pin_nodes']
+__all__ = ['SAMPLE', 'Pinning', 'acquire_cpu', 'free_cpus', 'idle_ticks', 'least_busy_first', 'pin_nodes']
 
 SAMPLE = 0.04
 """Seconds over which the CPUs' idle time is compared: four ticks of ``/proc/stat``, enough to
@@ -88,3 +88,14 @@ def pin_nodes(requested: Sequence[int] | None, *, pin: bool, lockstep: bool) -> 
                        [n for n, held in claims.items() if held is None])
     own = acquire_cpu() if pin and lockstep else None
     return Pinning((own[0],), [own[1]], []) if own is not None else Pinning(None, [], [])
+
+
+def free_cpus() -> int:
+    """How many of our CPUs no remus-sim run holds right now (each claimed and given back)."""
+    free = 0
+    for n in os.sched_getaffinity(0):
+        held = claim(f'cpu-{n}')
+        if held is not None:
+            free += 1
+            held.release()
+    return free
