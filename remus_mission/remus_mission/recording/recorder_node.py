@@ -65,16 +65,11 @@ _TIME_SOURCES = frozenset((c.CLOCK.name, c.STATE_NED.name, c.STATE.name))
 """Whose stamps set the recorder's simulation time for unstamped messages: /clock and the
 dynamics' states (the dynamics may publish /clock less often than a state)."""
 _JOIN_SETTLE_S = 0.2
-"""[s] between the last awaited publisher matching and the join, for a recorder that does not
-acknowledge steps (realtime): matching is seen from the reader's side, and the writer learns of
-the reader from the same EDP exchange a little later; a message published in between would be
-lost, and nothing sends it again."""
-_JOIN_SETTLE_ACKING_S = 0.05
-"""The same for a recorder that acknowledges steps (lockstep): a step whose message raced its
-match is not acknowledged, so the dynamics re-sends it and every node answers again (the
-lockstep's resend), and nothing is lost; the shorter wait is 0.15 s off every run's first
-step (issue 16). The dynamics sees the join (the ack publisher) only after the recorder's
-earlier reader announcements (EDP is ordered), so its own writers have matched by then."""
+"""[s] between the last awaited publisher matching and the join: matching is seen from the
+reader's side, and the writer learns of the reader from the same EDP exchange a little later; a
+message published in between would be lost. Not shorter in lockstep either: the dynamics re-sends
+only the step it awaits, never an older one a lagging recorder missed (0.05 s stalled a fresh
+clone's demo run at its first step)."""
 _CONTRACT = frozenset(t.name for t in c.TOPICS + c.TOPICS3D)
 _COMPLETE_QUIET_S = 0.1
 """The drain's quiet period once every step is complete (:meth:`Recorder._quiet_needed`)."""
@@ -367,7 +362,7 @@ class Recorder(Node):
         elif self._matched_at is None:
             self._matched_at = now
             return
-        elif now - self._matched_at < (_JOIN_SETTLE_ACKING_S if self._plan else _JOIN_SETTLE_S):
+        elif now - self._matched_at < _JOIN_SETTLE_S:
             return
         if not_coming:
             self.get_logger().info(
