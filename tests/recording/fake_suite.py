@@ -30,6 +30,13 @@ def main() -> int:
     parser.add_argument('--subscribers', type=int, default=1,
                         help='subscriptions every topic must have matched before the first step')
     parser.add_argument('--resend', type=float, default=0.5)
+    parser.add_argument('--offer', choices=('volatile', 'transient_local'), default='volatile',
+                        help="durability offered: the contract topic's (volatile, as a foreign "
+                             "node) or the suite's own (transient_local, contract.offered)")
+    parser.add_argument('--settle', type=float, default=0.3,
+                        help='seconds after the matches before the first step')
+    parser.add_argument('--linger', type=float, default=0.5,
+                        help='seconds to stay up after the last step (late matches deliver)')
     parser.add_argument('--give-up', type=float, default=10.0,
                         help='lockstep: stop when no ack came for this many seconds')
     args = parser.parse_args()
@@ -44,7 +51,7 @@ def main() -> int:
     from diagnostic_msgs.msg import DiagnosticStatus
     from remus_msgs_py import contract as c
     from remus_msgs_py.ros import convert as cv
-    from remus_msgs_py.ros.qos import topic_profile
+    from remus_msgs_py.ros.qos import publisher_profile, topic_profile
 
     rclpy.init()
     node = Node('fake_suite')
@@ -52,7 +59,8 @@ def main() -> int:
              c.POSE: PoseStamped, c.POINTS: PointCloud2, c.SCAN: LaserScan,
              c.RUDDER: JointState, c.DEBUG: Float64MultiArray, c.ACK: Header,
              c.STATUS: DiagnosticStatus}
-    pubs = {t.name: node.create_publisher(m, t.name, topic_profile(t)) for t, m in types.items()}
+    offer = publisher_profile if args.offer == 'transient_local' else topic_profile
+    pubs = {t.name: node.create_publisher(m, t.name, offer(t)) for t, m in types.items()}
     counts = {name: 0 for name in pubs}
     acks: set[tuple[str, int]] = set()
 
@@ -71,7 +79,7 @@ def main() -> int:
             p.get_subscription_count() < args.subscribers for n, p in pubs.items()
             if not (n == c.ACK.name and not args.lockstep)):
         rclpy.spin_once(node, timeout_sec=0.05)
-    time.sleep(0.3)  # the subscribers' side of discovery
+    time.sleep(args.settle)  # the subscribers' side of discovery
     rng = np.random.default_rng(7)
     publish(c.STATUS.name, cv.status_msg('running', 0, 4, 0.0))
     t0 = time.perf_counter()
@@ -110,7 +118,7 @@ def main() -> int:
                 pass
     elapsed = time.perf_counter() - t0
     publish(c.STATUS.name, cv.status_msg('complete', 3, 4, (args.steps - 1) * args.dt))
-    time.sleep(0.5)
+    time.sleep(args.linger)
     print(json.dumps({'counts': counts, 'elapsed': elapsed}), flush=True)
     node.destroy_node()
     rclpy.try_shutdown()

@@ -107,6 +107,15 @@ def test_latched_topics_are_recognised_from_the_recorded_qos():
     assert c.PATH.qos.durability == 'transient_local'
 
 
+def test_a_contract_topic_is_latched_as_the_contract_says_not_as_the_suite_offers_it():
+    """The suite offers per-step topics transient-local (a late recorder loses nothing), but a
+    replay from an offset must not play the last state before it as if it were latched."""
+    assert c.offered(c.STATE_NED).durability == 'transient_local'
+    assert not is_latched(LATCHED, 'x', c.STATE_NED.name)
+    assert is_latched(offered_qos_yaml([OfferedQos()]), 'x', c.PATH.name)
+    assert is_latched(LATCHED, 'x', '/foreign/latched')
+
+
 def test_the_player_waits_for_every_discovered_reader_and_a_graph_that_holds_still():
     view = [Readers('/clock', 2, 2), Readers('/remus/state/ned', 1, 1),
             Readers('/remus/sonar/points', 1, 0), Readers('/remus/mission/path', 0, 0)]

@@ -30,7 +30,7 @@ from remus_msgs_py import tf
 from remus_msgs_py.cdr import CdrError
 from remus_msgs_py.ros.msgtypes import message_class
 from remus_msgs_py.ros.nodes import BadMessages, node_main
-from remus_msgs_py.ros.qos import profile, topic_profile
+from remus_msgs_py.ros.qos import profile, publisher_profile, topic_profile
 
 from .bag import message_definition
 from .recorder import read_stamp, stamp_rule
@@ -75,7 +75,7 @@ class FoxgloveBridge(Node):
             # present for a realtime run's dynamics, which starts once every participant's ack
             # publisher is seen; created after the subscriptions, so by then they have matched
             from std_msgs.msg import Header
-            self._presence = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
+            self._presence = self.create_publisher(Header, c.ACK.name, publisher_profile(c.ACK))
         self.get_logger().info(f'serving {len(self._channels)} channels on ws://{host}:{self._server.port}')
 
     @property

@@ -131,8 +131,15 @@ def select_topics(recorded: Sequence[tuple[str, str, str]], options: ReplayOptio
     return Selection(tuple(play), tuple(skipped))
 
 
-def is_latched(qos_yaml: str, where: str) -> bool:
-    """The topic was offered transient-local (its last message matters to late joiners)."""
+def is_latched(qos_yaml: str, where: str, topic: str = '') -> bool:
+    """The topic's last message matters to late joiners, so a replay from an offset plays it.
+    A contract ``topic``: when the contract latches it (the suite offers its per-step topics
+    transient-local too, only so a late recorder loses nothing:
+    :func:`remus_msgs_py.contract.offered`). Any other: when it was offered transient-local."""
+    try:
+        return c.topic_by_name(topic).qos.durability == 'transient_local'
+    except KeyError:
+        pass
     try:
         return any(q.durability == 'transient_local' for q in parse_offered_qos(qos_yaml,
                                                                               where=where))
