@@ -122,3 +122,19 @@ def test_compare_text_lines_up_the_two_runs_values(csv_runs, tmp_path, capsys):
     assert_allclose([float(v) for v in cells['min clearance [m]']], [a.min_clearance, b.min_clearance], atol=5e-4, rtol=0)
     assert cells['rudder reversals'] == [str(a.rudder_reversals), str(b.rudder_reversals)]
     assert cells['completed'] == ['yes', 'yes'] and cells['collision'] == ['no', 'no']
+
+
+def test_a_named_subcommand_imports_its_own_module_alone():
+    """``remus-sim local ...`` builds only the local parser (issue 16: every run pays for the
+    CLI's imports); ``remus-sim --help`` still lists every subcommand."""
+    import subprocess
+    import sys
+    code = ("import sys; from remus_mission.cli import build_parser, SUBCOMMANDS; "
+            "build_parser('local'); "
+            "mods = [m for m in SUBCOMMANDS.values() if 'remus_mission.cli.' + m in sys.modules]; "
+            "print(','.join(mods))")
+    out = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == 'local'
+    from remus_mission.cli import SUBCOMMANDS, build_parser
+    helptext = build_parser().format_help()
+    assert all(name in helptext for name in SUBCOMMANDS)
