@@ -74,13 +74,16 @@ def summarize(s: Scenario, log: RunLog) -> RunMetrics:
 
 
 def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] = COLUMNS) -> None:
-    """Write a run log; integer columns as integers, floats with 17 significant digits."""
+    """Write a run log; integer columns as integers, floats with 17 significant digits. A
+    non-finite value in an integer column (a run whose state diverged) is written as a float
+    (``nan``), so the log of a failed run is still written and read back."""
     is_int = [c in INT_COLUMNS for c in columns]
     with open(path, 'w', newline='', encoding='utf-8') as fh:
         out = csv.writer(fh)
         out.writerow(columns)
         for row in data:
-            out.writerow([str(int(v)) if i else repr(float(v)) for v, i in zip(row, is_int)])
+            out.writerow([str(int(v)) if i and math.isfinite(v) else repr(float(v))
+                          for v, i in zip(row, is_int)])
 
 
 def read_csv(path: Path) -> dict[str, npt.NDArray[np.float64]]:

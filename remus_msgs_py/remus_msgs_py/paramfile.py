@@ -13,15 +13,18 @@ from typing import Any, Mapping
 __all__ = ['flatten', 'params_file', 'unflatten']
 
 
-def flatten(data: Mapping[str, Any], prefix: str = '') -> dict[str, Any]:
-    """``{'a': {'b': 1}}`` -> ``{'a.b': 1}``; tuples become lists; ``None`` leaves are dropped."""
+def flatten(data: Mapping[str, Any], prefix: str = '', *, keep_none: bool = False) -> dict[str, Any]:
+    """``{'a': {'b': 1}}`` -> ``{'a.b': 1}``; tuples become lists; ``None`` leaves are dropped
+    (a params file has no null), or kept with ``keep_none`` (a node must still declare them, so
+    a params file can set a field whose default is "none", e.g. a fin's ``limit``)."""
     out: dict[str, Any] = {}
     for key, value in data.items():
         name = f'{prefix}.{key}' if prefix else str(key)
         if isinstance(value, Mapping):
-            out.update(flatten(value, name))
+            out.update(flatten(value, name, keep_none=keep_none))
         elif value is None:
-            continue
+            if keep_none:
+                out[name] = None
         elif isinstance(value, (list, tuple)):
             out[name] = list(value)
         else:

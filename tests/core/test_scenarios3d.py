@@ -231,3 +231,18 @@ def test_vertical_needs_its_blocks(tmp_path, capsys, block, field):
         """) + block + '\n')
     assert cli_main(['local', str(path)]) == 2
     assert f'{field}: vertical: true needs' in capsys.readouterr().err
+
+
+def test_a_diverged_runs_csv_is_written_and_read_back(tmp_path):
+    """A 3-D run whose state diverged carries NaN in integer columns (``decision``): the log is
+    still written, as ``nan``, and read back (it once failed with int(NaN))."""
+    import numpy as np
+    from remus_mission.results import INT_COLUMNS, read_csv, write_csv
+    from remus_mission.runner3d import COLUMNS3D
+    name = next(c for c in COLUMNS3D if c in INT_COLUMNS and c != 't')
+    data = np.zeros((2, len(COLUMNS3D)))
+    data[1, COLUMNS3D.index(name)] = np.nan
+    data[0, COLUMNS3D.index(name)] = 2.0
+    write_csv(tmp_path / 'x.csv', data, COLUMNS3D)
+    cols = read_csv(tmp_path / 'x.csv')
+    assert cols[name][0] == 2.0 and np.isnan(cols[name][1])

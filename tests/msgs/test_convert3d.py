@@ -149,3 +149,19 @@ def test_the_3d_topics_are_contract_topics_a_planar_run_does_not_have():
     assert {t.name for t in c.TOPICS3D} == {'/remus/stern_plane', '/remus/speed_command'}
     assert not {t.name for t in c.TOPICS3D} & {t.name for t in c.TOPICS}
     assert c.topic_by_name('/remus/speed_command').type == 'geometry_msgs/msg/TwistStamped'
+
+
+def test_a_3d_cloud_is_the_same_bytes_every_time():
+    """Each 40-byte point has 3 bytes of padding after ``seabed``: they are zeros, not whatever
+    the allocator left there, so bags of the same run are byte-identical (issue 11 report)."""
+    import numpy as np
+    from remus_msgs_py.ros.convert3d import pointcloud3d_cdr
+    rng, bearing = np.array([10.0, 20.5, 33.0]), np.array([0.1, -0.2, 0.3])
+    elevation, seabed = np.array([0.0, -0.3, 0.05]), np.array([False, True, False])
+    first = pointcloud3d_cdr(5, rng, bearing, elevation, seabed)
+    junk = np.full(4096, 0xAB, dtype=np.uint8)  # dirty the heap the next array may reuse
+    del junk
+    assert all(pointcloud3d_cdr(5, rng, bearing, elevation, seabed) == first for _ in range(20))
+    header = len(first) - 3 * 40 - 4 - 1  # the points end the message (data, is_dense)
+    pads = [first[k:k + 3] for k in range(len(first) - 1 - 3 * 40 + 37, len(first) - 1, 40)]
+    assert header > 0 and pads == [b'\0\0\0'] * 3

@@ -32,7 +32,8 @@ __all__ = ['ReplayOptions', 'Selection', 'Step', 'clock_cdr', 'plan_steps', 'sel
 
 _RANK = {name: k for k, name in enumerate((
     c.CLOCK.name, c.STATE_NED.name, c.STATE.name, c.POSE.name, c.PATH.name, c.OBSTACLES.name,
-    c.POINTS.name, c.SCAN.name, c.RUDDER.name, c.DEBUG.name, c.STATUS.name, c.ACK.name))}
+    c.POINTS.name, c.SCAN.name, c.RUDDER.name, c.STERN_PLANE.name, c.SPEED_COMMAND.name, c.DEBUG.name,
+    c.STATUS.name, c.ACK.name))}
 _FOREIGN_RANK = len(_RANK)
 
 

@@ -95,7 +95,7 @@ def pointcloud3d_cdr(ns: int, rng: FloatArray, bearing: FloatArray, elevation: F
     """PointCloud2 of one 3-D ping (fields :data:`contract.POINT_FIELDS_3D`), in return order;
     ``bearing`` thesis sign (+ starboard), ``elevation`` [rad, + up], ``seabed`` True for a
     seabed return."""
-    pts = np.empty(int(rng.shape[0]), dtype=_POINT3D_DTYPE)
+    pts = np.zeros(int(rng.shape[0]), dtype=_POINT3D_DTYPE)
     angle = bearing_frd_to_flu(bearing)
     pts['range'] = rng
     pts['bearing'] = angle

@@ -22,7 +22,7 @@ def declare_mapping(node: Any, defaults: Mapping[str, Any], prefix: str) -> dict
     """
     from rcl_interfaces.msg import ParameterDescriptor
     desc = ParameterDescriptor(dynamic_typing=True)
-    flat = flatten(defaults)
+    flat = flatten(defaults, keep_none=True)  # a None default is declared unset, so a file can set it
     values: dict[str, Any] = {}
     for name, default in flat.items():
         full = f'{prefix}.{name}' if prefix else name
