@@ -14,9 +14,18 @@ With ``vertical:=true`` (a 3-D scenario) it steps the 3-D plant instead
 the applied fins (``contract.STATE_NED3D_FIELDS``), and a step waits for the stern-plane and
 speed commands too. ``start.depth`` [m] is the initial depth.
 
-Rudder faults (issue 13, parameters ``faults.stuck_at|offset_deg|delay``): the command answering
-state i becomes the fin angle through :func:`remus_dynamics.faults.apply_rudder_faults` at step
-i, as the runner does; in realtime on the held command of each tick. Planar runs only.
+Faults (issue 13, parameters ``faults.*``, :class:`remus_dynamics.faults.RudderFaults`): the
+command answering state i becomes the fin angle through
+:func:`remus_dynamics.faults.apply_rudder_faults` at step i, as the runner does; in realtime on
+the held command of each tick. ``faults.state_drop``: a dropped state's first copy is not
+published on the NED state topic (the Odometry and pose still are); in lockstep the re-send
+after ``lockstep.resend_period`` delivers it, so the run equals one without the fault; in
+realtime no one gets it. Planar runs only.
+
+Command watchdog (realtime): after ``watchdog.centre_after`` wall seconds without a rudder
+command the rudder is centred (0 rad) instead of held; after ``silence_timeout`` the node writes
+``realtime.json`` (with a ``watchdog`` object) and ends with exit code 3, which ends the run
+("no rudder command on ... for S s"). A command ends the centring.
 
 It stops stepping when the mission status says ``complete`` or ``aborted`` or after
 ``duration``, and keeps spinning until it is stopped. A silent participant ends the node with
@@ -56,7 +65,8 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
 
 from .diving import DivingState
-from .faults import RudderFaults, apply_rudder_faults, initial_rudder_faults
+from .faults import (RudderFaults, WatchdogStage, apply_rudder_faults, initial_rudder_faults,
+                     state_dropped, watchdog_stage)
 from .health import RealtimeHealth, flat
 from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
@@ -109,6 +119,14 @@ class LockstepParams:
 
 
 @dataclass(frozen=True)
+class WatchdogParams:
+    """Realtime command watchdog: ``centre_after`` [s, wall] without a rudder command, the rudder
+    is centred rather than held (negative: held until the ``silence_timeout`` abort)."""
+
+    centre_after: float = 1.0
+
+
+@dataclass(frozen=True)
 class RunParams:
     """Everything this node takes besides the vehicle: step, duration, start, mode and pacing."""
 
@@ -129,6 +147,7 @@ class RunParams:
     when the mission ends and when the node stops; empty: not written."""
     diagnostics_period: float = 1.0
     """[s, wall] between realtime ``/diagnostics`` messages."""
+    watchdog: WatchdogParams = WatchdogParams()
 
     def __post_init__(self) -> None:
         if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
@@ -221,6 +240,12 @@ class DynamicsNode(Node):
         self.bad = BadMessages(self.get_logger())
         self.health: RealtimeHealth | None = None
         self.health_written = False
+        self.watchdog: WatchdogStage = 'hold'
+        self.watchdog_log: dict[str, Any] = {'centred_steps': 0, 'centrings': 0,
+                                             'first_centred_t': None, 'longest_silence_s': 0.0,
+                                             'aborted_t': None}
+        self.dropped_states = 0
+        self.silence_at_return = 0.0
         if self.p.mode == 'realtime':  # issue 13: how well the loop keeps up, step by step
             self.health = RealtimeHealth(self.p.dt / self.p.rate)
             self.diag_pub = self.create_publisher(DiagnosticArray, c.DIAGNOSTICS.name,
@@ -240,11 +265,12 @@ class DynamicsNode(Node):
         """Simulation time of the current state, computed as the runner does (i * dt)."""
         return self.step * self.p.dt
 
-    def publish_state(self) -> None:
+    def publish_state(self, first: bool = True) -> None:
         """Publish the current state on every state topic (clock first, NED hot path next).
 
         With ``skip_unsubscribed`` the Odometry and the pose are not built for nobody; a run with
         a recording participant turns that off, so no subscriber matching late can miss one.
+        The ``first`` copy of a state ``faults.state_drop`` drops skips the NED topic.
         """
         t = self.t()
         ns = c.stamp_ns(t)
@@ -262,7 +288,10 @@ class DynamicsNode(Node):
             if self.health is not None:
                 self.health.published(self.step, self.last_send)
             return
-        self.ned_pub.publish(state_ned_cdr(t, self.x))
+        if first and self.faults.state_drop > 0.0 and state_dropped(self.faults, self.step):
+            self.dropped_states += 1
+        else:
+            self.ned_pub.publish(state_ned_cdr(t, self.x))
         if not skip or self.odom_pub.get_subscription_count():
             self.odom_pub.publish(odometry_cdr(ns, self.x, self.model.speed, self.current))
         if not skip or self.pose_pub.get_subscription_count():
@@ -305,7 +334,10 @@ class DynamicsNode(Node):
                 self.health.late_command()
             if self.health is not None:
                 self.health.answered(round(ns / self.dt_ns), time.monotonic())
+            self.silence_at_return = time.monotonic() - self.last_rudder_at
             self.last_rudder_at = time.monotonic()
+            if self.watchdog != 'hold':
+                self.on_silence(self.last_rudder_at)
             return
         if self.awaiting is not None:
             self.awaiting = self.awaiting.with_rudder(ns, delta)
@@ -359,7 +391,9 @@ class DynamicsNode(Node):
             self.get_logger().info(f'mission {msg.message} at t={self.t()} s; stopped stepping'
                                    + (f'; waited {self.held_by_lagging} times for '
                                       f'{sorted(self.lagging_names)} to catch up'
-                                      if self.lagging_names else ''))
+                                      if self.lagging_names else '')
+                                   + (f'; dropped the first copy of {self.dropped_states} states '
+                                      '(faults.state_drop)' if self.faults.state_drop > 0.0 else ''))
 
     def advance_if_answered(self) -> None:
         """Lockstep: integrate and publish the next state once every answer is in."""
@@ -441,7 +475,7 @@ class DynamicsNode(Node):
         if now - self.sent_at > self.p.lockstep.timeout:
             raise NodeExit(3, self.silence_message(self.awaiting, now - self.sent_at))
         if not self.awaiting.done and now - self.last_send > self.p.lockstep.resend_period:
-            self.publish_state()  # (a lagging peer behind is working through its queue: no resend)
+            self.publish_state(first=False)  # (a lagging peer behind is working through its queue: no resend)
 
     def report_health(self, final: bool = False) -> None:
         """Realtime: ``/diagnostics`` now; ``final`` (the mission ended, or the node stops before
@@ -449,10 +483,11 @@ class DynamicsNode(Node):
         ``/diagnostics`` the recorder took."""
         if self.health is None or (final and self.health_written):
             return
-        summary = self.health.summary()
+        summary = self.health_summary()
         msg = DiagnosticArray()
         msg.header.stamp = Time(nanoseconds=c.stamp_ns(self.t())).to_msg()
-        status = DiagnosticStatus(level=bytes([self.health.level()]), name=c.HEALTH_STATUS,
+        level = max(self.health.level(), 0 if self.watchdog == 'hold' else 1)
+        status = DiagnosticStatus(level=bytes([level]), name=c.HEALTH_STATUS,
                                   message=(f"lateness p99 {summary['lateness_ms']['p99'] or 0:.2f} ms, "
                                            f"{summary['held_steps']} held, {summary['late_steps']} late "
                                            f"of {summary['steps']} steps"),
@@ -468,6 +503,47 @@ class DynamicsNode(Node):
             tmp.write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')
             os.replace(tmp, path)
 
+    def health_summary(self) -> dict[str, Any]:
+        """The realtime summary, with the ``watchdog`` object once it acted and the count of
+        ``dropped_states`` under ``faults.state_drop`` (numbers only: ``health.unflat``)."""
+        assert self.health is not None
+        out = self.health.summary()
+        w = self.watchdog_log
+        if w['centrings'] or w['aborted_t'] is not None:
+            out['watchdog'] = dict(w)
+        if self.faults.state_drop > 0.0:
+            out['dropped_states'] = self.dropped_states
+        return out
+
+    def on_silence(self, now: float) -> None:
+        """Realtime command watchdog: hold, centre, abort (:func:`.faults.watchdog_stage`)."""
+        silence = now - self.last_rudder_at
+        stage = watchdog_stage(silence, self.p.watchdog.centre_after, self.p.silence_timeout)
+        if stage == 'centre' and self.delta_ns < 0:
+            stage = 'hold'  # no command yet: the rudder is at 0 rad anyway, and start-up is slow
+        w = self.watchdog_log
+        if stage == self.watchdog:
+            return
+        if stage == 'hold':  # a command came back
+            w['longest_silence_s'] = max(w['longest_silence_s'], self.silence_at_return)
+            self.get_logger().info(f'rudder commands back at t={self.t()} s; watchdog released')
+        elif stage == 'centre':
+            w['centrings'] += 1
+            w['first_centred_t'] = self.t() if w['first_centred_t'] is None else w['first_centred_t']
+            self.get_logger().warning(f'no rudder command for {silence:.1f} s: rudder centred at '
+                                      f't={self.t()} s (watchdog.centre_after)')
+        self.watchdog = stage
+        if stage == 'abort':
+            w['longest_silence_s'] = max(w['longest_silence_s'], silence)
+            w['aborted_t'] = self.t()
+            self.stopped = True
+            self.report_health(final=True)
+            raise NodeExit(3, f'no rudder command on {self.rudder_sub.topic_name} for {silence:.1f} s '
+                              f'(is remus-autopilot running?); the watchdog aborted the mission at '
+                              f't={self.t()} s after holding the rudder'
+                              + (f' {self.p.watchdog.centre_after:g} s and centring it'
+                                 if w['centrings'] else ''))
+
     def destroy_node(self) -> None:
         try:
             self.report_health(final=True)  # a run that ended before its mission did
@@ -477,9 +553,7 @@ class DynamicsNode(Node):
 
     def realtime_tick(self, now: float) -> None:
         """Realtime: the first tick publishes the initial state, every later one integrates first."""
-        if now - self.last_rudder_at > self.p.silence_timeout:
-            raise NodeExit(3, f'no rudder command on {self.rudder_sub.topic_name} for '
-                              f'{now - self.last_rudder_at:.1f} s (is remus-autopilot running?)')
+        self.on_silence(now)
         if self.health is not None and now - self.diag_at >= self.p.diagnostics_period:
             self.report_health()
         if now < self.next_tick:
@@ -492,10 +566,14 @@ class DynamicsNode(Node):
                 self.stopped = True
                 self.get_logger().info(f'duration {self.p.duration} s reached; waiting to be stopped')
                 return
+            delta = self.delta
+            if self.watchdog == 'centre':
+                delta = 0.0
+                self.watchdog_log['centred_steps'] += 1
             if self.plant is not None:
-                self.step3d(self.delta, self.held[STERN_ANSWER][0], self.held[SPEED_ANSWER][0])
+                self.step3d(delta, self.held[STERN_ANSWER][0], self.held[SPEED_ANSWER][0])
             else:
-                self.x, self.memory = self.stepper(self.x, self.memory, self.applied(self.delta))
+                self.x, self.memory = self.stepper(self.x, self.memory, self.applied(delta))
             self.step += 1
         self.ticked = True
         self.publish_state()

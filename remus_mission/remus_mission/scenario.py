@@ -152,7 +152,7 @@ class Scenario:
     seabed_spec: Mapping[str, Any] | None = None
     sample_spacing: float = 1.0
     seed: int = 0
-    """The seed of every random draw of the run (the realistic sonar's, remus_sonar.draws):
+    """The seed of every random draw of the run (the realistic sonar's, remus_msgs_py.draws):
     with the step and the draw's purpose it fixes each draw, so two runs with one seed agree."""
     faults: Faults = Faults()
     """The ``faults:`` specs and the parameter blocks they give (:mod:`remus_mission.faults`);
@@ -239,7 +239,8 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         start=spec.start, waypoints=spec.waypoints, obstacles=obstacles,
         obstacle_specs=spec.obstacles, obstacle_layout=spec.obstacle_layout,
         dt=spec.dt, duration=spec.duration, current=spec.current, vehicle=vehicle, sonar=sonar,
-        autopilot=autopilot, dynamics=dynamics, seed=spec.seed, faults=faults)
+        autopilot=autopilot, dynamics=dynamics, seed=spec.seed,
+        faults=faults.with_seed(spec.seed))
     if spec.vertical and faults.enabled:
         raise ConfigError(source, 'faults', 'faults are planar so far (docs/faults.md); a '
                           'vertical: true scenario takes none')

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from .draws import Purpose, uniform_scalar
+from remus_msgs_py.draws import Purpose, uniform_scalar
 
 __all__ = ['SonarFaults', 'ping_lost']
 
@@ -19,7 +19,7 @@ __all__ = ['SonarFaults', 'ping_lost']
 class SonarFaults:
     """``blackout``: flat pairs ``t0, t1, ...`` [s, simulated]: every ping with t0 <= t < t1 is
     lost; ``dropout``: each other ping is lost with this probability (0: never), drawn with
-    :func:`remus_sonar.draws.uniform_scalar` keyed on (seed, step, ``Purpose.PING_DROPOUT``)."""
+    :func:`remus_msgs_py.draws.uniform_scalar` keyed on (seed, step, ``Purpose.PING_DROPOUT``)."""
 
     blackout: tuple[float, ...] = ()
     dropout: float = 0.0

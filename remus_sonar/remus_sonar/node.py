@@ -143,7 +143,7 @@ class SonarNode(Node):
     def ping_at(self, t: float, ns: int, north: float, east: float, psi: float) -> Pinged:
         """Ping, publish the PointCloud2 (first: the autopilot waits for it), then the LaserScan
         when someone listens (always without ``skip_unsubscribed``); both stamped ``ns``."""
-        if self.real:  # step i of t = i dt, as the runner keys it (remus_sonar.draws)
+        if self.real:  # step i of t = i dt, as the runner keys it (remus_msgs_py.draws)
             contacts, self.quiet = ping_real(self.sonar, self.quiet, north, east, psi, self.seed,
                                              round(t / self.dt))
         else:

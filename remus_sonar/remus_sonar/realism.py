@@ -36,7 +36,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .draws import Purpose, normal, uniform, uniform_scalar
+from remus_msgs_py.draws import Purpose, normal, uniform, uniform_scalar
 
 __all__ = ['ClutterParams', 'DetectionParams', 'MeasurementParams', 'OcclusionParams',
            'RealismParams', 'clutter', 'detection_probability', 'noise_reach', 'occluded', 'sense']

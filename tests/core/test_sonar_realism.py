@@ -15,7 +15,7 @@ from remus_mission.cli import main as cli_main
 from remus_mission.runner import compile_scenario, run
 from remus_mission.scenario import find_scenario, load_scenario, resolved_mapping
 from remus_msgs_py.params import ConfigError
-from remus_sonar.draws import Purpose, normal, uniform, uniform_scalar
+from remus_msgs_py.draws import Purpose, normal, uniform, uniform_scalar
 from remus_sonar.realism import (ClutterParams, DetectionParams, MeasurementParams, OcclusionParams,
                                  RealismParams, clutter, detection_probability, occluded, sense)
 from remus_sonar.sonar import NO_QUIET_ZONE, Sonar, load_sonar, ping, ping_real

@@ -104,7 +104,9 @@ def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
     """``--fault SPEC`` (repeatable), added after the scenario's own ``faults:`` (docs/faults.md)."""
     parser.add_argument('--fault', dest='faults', action='append', default=[], metavar='SPEC',
                         help='inject a fault, TARGET:KIND=ARGS: sonar:blackout=T0:T1, '
-                             'sonar:dropout=P, rudder:stuck=T, rudder:offset=DEG, rudder:delay=S '
+                             'sonar:dropout=P, rudder:stuck=T, rudder:offset=DEG, rudder:delay=S, '
+                             'rudder:jitter=S, state:drop=P, NODE:kill=T, NODE:stop=T0:T1 (NODE: '
+                             'dynamics, sonar, autopilot, mission, recorder; remus-sim run only) '
                              '(repeatable; added to the scenario\'s faults: list; docs/faults.md)')
 
 
@@ -118,4 +120,5 @@ def apply_fault_args(scenario: Scenario, args: argparse.Namespace) -> Scenario:
         raise ConfigError('--fault', '', 'faults are planar so far (docs/faults.md); the scenario '
                           'is vertical: true')
     specs = list(scenario.faults.specs) + extra
-    return replace(scenario, faults=parse_faults(specs, f'{scenario.source} with --fault'))
+    return replace(scenario, faults=parse_faults(specs, f'{scenario.source} with --fault',
+                                                 seed=scenario.seed))

@@ -7,6 +7,9 @@ local`` (the same JSON with ``--json``). Everything goes into the run folder. Ea
 from this command, which imports the nodes once (``--spawn fork``, the default: a run starts
 about a second sooner); ``--spawn exec`` starts each node's console script as an interpreter of
 its own. Either way each node is its own process, session and log (docs/performance.md).
+``--restart NODE`` (realtime) starts a node again, with the same parameters, when it exits
+before the mission ends (a ``NODE:kill=T`` fault, or a crash); the summary's ``run.events``
+lists the process faults and restarts.
 ``--prefix NODE:CMD`` starts one process as ``CMD <its command>`` (as ros2 launch's ``prefix``),
 e.g. in another network namespace; with ``--discovery-range subnet`` the nodes find each other
 across hosts (docs/two-hosts.md).
@@ -28,6 +31,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from ..faults import PROCESS_TARGETS
 from ..launch.node_params import NODE_NAMES, node_args
 from ..metrics3d import RunMetrics3D
 from ..results import degraded_json, format_summary, format_summary3d, json_ready
@@ -84,6 +88,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                              'never see another host) or subnet, for nodes on other hosts; '
                              'ROS_STATIC_PEERS and FASTDDS_BUILTIN_TRANSPORTS are passed on '
                              '(docs/two-hosts.md)')
+    parser.add_argument('--restart', action='append', default=[], metavar='NODE',
+                        choices=PROCESS_TARGETS,
+                        help='realtime: start NODE again (same parameters) when it exits before the '
+                             'mission ends, e.g. after --fault autopilot:kill=100 (repeatable; at '
+                             'most 3 times each; docs/faults.md)')
     parser.add_argument('--wall-limit', type=float, default=None, metavar='S',
                         help='fail the run after S wall-clock seconds')
     parser.add_argument('--remap', action='append', default=[], metavar='NODE:FROM:=TO',
@@ -135,6 +144,9 @@ def main(args: argparse.Namespace) -> int:
     if args.domain_id is not None and not 0 <= args.domain_id <= 232:
         raise UsageError(f'--domain-id must be in 0..232, got {args.domain_id}')
     prefix = _prefixes(args)
+    if args.restart and args.mode != 'realtime':
+        raise UsageError(f'--restart {args.restart[0]}: only in realtime (--mode realtime); a '
+                         'lockstep run cannot go on without a node of its ring')
     with contextlib.ExitStack() as claims:  # the CPU and domain claims, released however this ends
         cpus = _pinning(args, claims)  # (a bad --cpu fails before the run folder is made)
         try:
@@ -156,7 +168,7 @@ def main(args: argparse.Namespace) -> int:
                        rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
                        cpus=cpus, wall_limit=args.wall_limit,
                        node_args=_node_args(args), clock_period=args.clock_period,
-                       spawn=args.spawn, prefix=prefix,
+                       spawn=args.spawn, prefix=prefix, restart=tuple(args.restart),
                        discovery_range='SUBNET' if args.discovery_range == 'subnet' else 'LOCALHOST')
         tty = sys.stderr.isatty()
         if not args.json:
@@ -172,7 +184,8 @@ def main(args: argparse.Namespace) -> int:
                 'rate': args.rate, 'cpus': list(cpus) if cpus else None, 'wall': result.wall,
                 'discovery_range': args.discovery_range, 'prefix': {k: shlex.join(v) for k, v in prefix.items()},
                 'exit_codes': result.exit_codes,
-                'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings)}
+                'failed': result.failed, 'message': result.message, 'warnings': list(result.warnings),
+                **({'events': list(result.events)} if result.events else {})}
     for warning in result.warnings:
         print(f'remus-sim run: warning: {warning}', file=sys.stderr)
     if result.interrupted or not result.ok or result.outcome is None:

@@ -3,13 +3,22 @@
 The launcher is not a ROS participant. It learns the outcome from the files the mission node
 writes into the run folder (``progress.json`` while running, ``trajectory.csv`` and
 ``mission.json`` at the end) and from its children's exit codes: the run succeeds when
-``mission.json`` appears, and fails as soon as any required process exits before that.
+``mission.json`` appears, and fails as soon as any required process exits before that (unless
+it is one of ``RunPlan.restart``, in realtime: then it is started again with the same command).
+A failed run's message starts with its root cause when the launcher can tell it
+(:func:`root_cause`: a process that is stopped, or the topic the failed node's last error names).
+
+Process faults (``NODE:kill=T``, ``NODE:stop=T0:T1``, :mod:`remus_mission.faults`) are the
+launcher's: it reads the simulated time from ``progress.json`` (written every 0.5 s wall) and
+signals the process group at the first reading at or after T.
 """
 from __future__ import annotations
 
 import json
 import os
+import re
 import shlex
+import signal
 import shutil
 import sys
 import time
@@ -19,13 +28,15 @@ from typing import Any, Callable, Collection, Literal, Sequence
 
 import yaml
 
+from ..faults import ProcessState, process_actions
 from ..metrics import RunMetrics
 from ..metrics3d import RunMetrics3D
 from ..results import read_csv, summarize_columns, summarize_columns3d
 from ..scenario import Scenario, resolved_mapping
 from .fork import console_main, preload, warm
 from .node_params import NODE_NAMES, node_parameters, write_params_files
-from .procs import Child, DiscoveryRange, EventLog, ProcessSpec, child_env, pin, start, stop_all, tail
+from .procs import (Child, DiscoveryRange, EventLog, ProcessSpec, child_env, is_stopped, last_error, pin,
+                    signal_child, start, stop_all, tail)
 
 __all__ = ['CLOCK_PERIOD', 'RunPlan', 'RunResult', 'console_command', 'execute', 'node_specs',
            'run_clock_period', 'summarize_run']
@@ -74,6 +85,9 @@ class RunPlan:
     stop_deadlines: tuple[float, float] = (5.0, 3.0)
     prefix: dict[str, tuple[str, ...]] = field(default_factory=dict)
     discovery_range: DiscoveryRange = 'LOCALHOST'
+    restart: tuple[str, ...] = ()
+    """Processes started again, with the same command, when they exit before the mission ends
+    (realtime runs; at most :data:`MAX_RESTARTS` times each)."""
 
 
 @dataclass(frozen=True)
@@ -93,6 +107,9 @@ class RunResult:
     wall: float
     interrupted: bool = False
     warnings: tuple[str, ...] = ()
+    events: tuple[dict[str, Any], ...] = ()
+    """Process faults signalled and restarts made: ``{event, node, t, wall}`` (``t`` the
+    simulated time last reported, ``wall`` [s] since the start; a restart adds ``code``)."""
 
 
 def run_clock_period(mode: Mode, requested: float | None) -> float:
@@ -246,6 +263,7 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
     outcome: dict[str, Any] | None = None
     interrupted = False
     next_progress = 0.0
+    faults = Faulting(plan)
     try:
         for spec in specs:
             # each node is imported just before its fork: it starts while the next one imports
@@ -263,13 +281,20 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
                 if outcome is not None:
                     events('read mission.json')
                     break
+            now = time.monotonic()
+            faults.signal(children, now - t0, events)
             dead = [ch for ch in children if ch.spec.required and ch.returncode() is not None]
+            for ch in [ch for ch in dead if faults.may_restart(ch)]:
+                main = preload_main(forked[ch.name], events) if ch.name in forked else None
+                again = start(ch.spec, env, plan.run_dir, main=main)
+                children[children.index(ch)] = faults.restart(ch, again, now - t0, events)
+                dead.remove(ch)
             if dead:
                 ch = dead[0]
                 failed = ch.name
-                message = f'{ch.name} exited with code {ch.returncode()} before the mission ended'
+                message = (faults.cause(ch) or root_cause(children, ch)) + (
+                    f'{ch.name} exited with code {ch.returncode()} before the mission ended')
                 break
-            now = time.monotonic()
             if plan.wall_limit is not None and now - t0 > plan.wall_limit:
                 failed = 'launcher'
                 message = f'the run took longer than {plan.wall_limit:g} s'
@@ -285,6 +310,7 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
         interrupted = True
         message = 'interrupted'
     finally:
+        faults.resume(children, events)  # a stopped child would not stop on SIGINT
         stop_all(children, int_deadline=plan.stop_deadlines[0], term_deadline=plan.stop_deadlines[1],
                  log=events)
         events('every child stopped')
@@ -301,7 +327,105 @@ def execute(plan: RunPlan, *, progress: Callable[[dict[str, Any], float], None] 
             elif failed is None:
                 failed, message = ch.name, stop_failure(ch)
     ok = failed is None and not interrupted and outcome is not None
-    return RunResult(ok, outcome, failed, message, codes, wall, interrupted, tuple(warnings))
+    return RunResult(ok, outcome, failed, message, codes, wall, interrupted, tuple(warnings),
+                     tuple(faults.events))
+
+
+MAX_RESTARTS = 3
+"""How many times ``--restart`` starts one process again in a run."""
+
+_SIGNALS = {'kill': signal.SIGKILL, 'stop': signal.SIGSTOP, 'cont': signal.SIGCONT}
+
+
+class Faulting:
+    """A run's process faults and restarts, as the launcher's loop meets them: it reads the
+    simulated time from ``progress.json`` (:func:`remus_mission.faults.process_actions` decides),
+    signals the children and records what it did in :attr:`events`."""
+
+    def __init__(self, plan: RunPlan) -> None:
+        self.faults = plan.scenario.faults.process
+        self.state = ProcessState.start(len(self.faults))
+        self.rate = plan.rate if plan.mode == 'realtime' else 1.0
+        self.restartable = set(plan.restart) if plan.mode == 'realtime' else set()
+        self.progress_file = plan.run_dir / 'progress.json'
+        self.mission_file = plan.run_dir / 'mission.json'
+        self.t = 0.0
+        self.restarts: dict[str, int] = {}
+        self.stopped: set[str] = set()
+        self.events: list[dict[str, Any]] = []
+
+    def sim_time(self) -> float:
+        """The simulated time the mission node last reported (the previous one if unreadable)."""
+        try:
+            self.t = float(json.loads(self.progress_file.read_text(encoding='utf-8')).get('t', self.t))
+        except (OSError, ValueError, AttributeError):
+            pass
+        return self.t
+
+    def signal(self, children: list[Child], wall: float, events: Callable[[str], None]) -> None:
+        """Send the signals due now."""
+        if not self.faults or all(self.state.over):
+            return
+        actions, self.state = process_actions(self.faults, self.state, self.sim_time(), wall, self.rate)
+        for a in actions:
+            f = self.faults[a.fault]
+            for ch in [ch for ch in children if ch.name == a.node]:
+                signal_child(ch, _SIGNALS[a.action])
+            if a.action == 'stop':
+                self.stopped.add(a.node)
+            else:
+                self.stopped.discard(a.node)
+            events(f'fault {f.node}:{f.kind}: {_SIGNALS[a.action].name} to {a.node} at t={self.t:g} s')
+            self.events.append({'event': a.action, 'node': a.node, 't': self.t, 'wall': wall})
+
+    def cause(self, child: Child) -> str:
+        """'' or, for a child a fault killed, the start of the run's message saying so."""
+        kills = [e for e in self.events if e['event'] == 'kill' and e['node'] == child.name]
+        if not kills:
+            return ''
+        return f"{child.name} killed by the fault {child.name}:kill (SIGKILL at t={kills[-1]['t']:g} s); "
+
+    def may_restart(self, child: Child) -> bool:
+        return (child.name in self.restartable and not self.mission_file.exists()
+                and self.restarts.get(child.name, 0) < MAX_RESTARTS)
+
+    def restart(self, old: Child, new: Child, wall: float, events: Callable[[str], None]) -> Child:
+        """Record that ``old`` exited and ``new`` (its spec started again) took its place."""
+        self.restarts[old.name] = self.restarts.get(old.name, 0) + 1
+        code = old.returncode()
+        old.log.close()
+        events(f'restarted {old.name} (exit code {code}) as pid {new.popen.pid} at t={self.sim_time():g} s')
+        self.events.append({'event': 'restart', 'node': old.name, 't': self.t, 'wall': wall, 'code': code})
+        return new
+
+    def resume(self, children: list[Child], events: Callable[[str], None]) -> None:
+        """SIGCONT to every child a fault left stopped."""
+        for ch in [ch for ch in children if ch.name in self.stopped]:
+            signal_child(ch, signal.SIGCONT)
+            events(f'SIGCONT to {ch.name} (stopped by a fault) before stopping the run')
+        self.stopped.clear()
+
+
+def root_cause(children: Sequence[Child], failed: Child) -> str:
+    """What went silent first, as the start of a failed run's message ('' when unknown): a
+    child that is stopped (SIGSTOP), else the process that publishes the topic named by the
+    failed child's last error (remus_msgs_py.contract), when it is another child of the run."""
+    stopped = [ch.name for ch in children if ch is not failed and is_stopped(ch)]
+    if stopped:
+        return f"the {', '.join(stopped)} went silent first (stopped: SIGSTOP); "
+    error = last_error(failed)
+    if not error:
+        return ''
+    from remus_msgs_py import contract as c
+    names = {ch.name for ch in children}
+    for topic in sorted(c.TOPICS, key=lambda tp: -len(tp.name)):
+        if not re.search(re.escape(topic.name) + r'(?![\w/])', error):
+            continue
+        source = topic.publisher.removeprefix('remus-')
+        if source in names and source != failed.name:
+            return f'the {source} went silent first (nothing on {topic.name}); '
+        return ''
+    return ''
 
 
 def stop_failure(child: Child) -> str:
@@ -331,6 +455,7 @@ def failure_report(result: RunResult, run_dir: Path, lines: int = 20) -> str:
     return '\n'.join(out)
 
 
+__all__ += ['MAX_RESTARTS', 'Faulting', 'root_cause']
 __all__ += ['PIN_AFTER', 'PREFIXABLE', 'Spawn', 'cpus_for', 'failure_report', 'forked_mains', 'lagging',
             'launch_specs', 'parse_prefixes', 'participants', 'pin_when_up', 'preload_main', 'stop_failure']
 

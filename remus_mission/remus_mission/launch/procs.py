@@ -26,8 +26,8 @@ from remus_msgs_py.process import STACK_DUMP_SIGNAL
 
 from .fork import spawn
 
-__all__ = ['Child', 'DiscoveryRange', 'EventLog', 'Handle', 'ProcessSpec', 'child_env', 'pin', 'start',
-           'stop_all', 'tail']
+__all__ = ['Child', 'DiscoveryRange', 'EventLog', 'Handle', 'ProcessSpec', 'child_env', 'is_stopped',
+           'last_error', 'pin', 'signal_child', 'start', 'stop_all', 'tail']
 
 DiscoveryRange = Literal['LOCALHOST', 'SUBNET']
 """The ``ROS_AUTOMATIC_DISCOVERY_RANGE`` a run's children get."""
@@ -218,6 +218,23 @@ def _signal_group(child: Child, sig: signal.Signals) -> None:
         pass
 
 
+def signal_child(child: Child, sig: signal.Signals) -> None:
+    """Send ``sig`` to ``child``'s process group (a fault: SIGKILL, SIGSTOP, SIGCONT); nothing
+    if it has exited."""
+    _signal_group(child, sig)
+
+
+def is_stopped(child: Child) -> bool:
+    """Whether ``child``'s main process is stopped (SIGSTOP: state T in /proc), so it answers
+    nothing while alive and in the graph."""
+    try:
+        with open(f'/proc/{child.popen.pid}/stat', 'rb') as f:
+            stat = f.read()
+    except OSError:
+        return False
+    return stat[stat.rindex(b')') + 2:][:1] in (b'T', b't')
+
+
 def stop_all(children: Sequence[Child], *, int_deadline: float = 5.0, term_deadline: float = 3.0,
              log: Callable[[str], None] = lambda _: None) -> None:
     """Stop the ``stop_first`` children, then the rest; returns when every child is reaped.
@@ -278,6 +295,22 @@ def _dump_stacks(children: Sequence[Child]) -> None:
         except ProcessLookupError:
             pass
     _wait(children, STACK_DUMP_WAIT)  # a process without the handler dies of the signal: as good
+
+
+def last_error(child: Child) -> str:
+    """The message of the last ``[ERROR]`` line ``child`` wrote to its log in this run (a
+    remus-sim node's reason for a non-zero exit), or ''."""
+    try:
+        with open(child.log_path, 'rb') as f:
+            f.seek(child.log_start)
+            text = f.read().decode('utf-8', errors='replace')
+    except OSError:
+        return ''
+    lines = [ln for ln in text.splitlines() if '[ERROR]' in ln]
+    if not lines:
+        return ''
+    head, sep, message = lines[-1].partition(']: ')
+    return message.strip() if sep else lines[-1].strip()
 
 
 def tail(path: Path, lines: int = 20) -> str:

@@ -1,4 +1,6 @@
-"""Seeded random draws keyed on what they are for, never on the order they are made in.
+"""Seeded random draws keyed on what they are for, never on the order they are made in: the
+suite's one random rule, at the bottom floor so the sonar, the dynamics and the runner draw from
+the same function (a lockstep run equals ``local`` only if they do).
 
 A realistic sonar draws per ping: whether each obstacle point is detected, its range and bearing
 noise, how many clutter returns there are and where. If those draws came from one generator
@@ -50,6 +52,10 @@ class Purpose(enum.IntEnum):
     CLUTTER_BEARING = 8
     PING_DROPOUT = 9
     """Whether a due ping is lost (``sonar:dropout=P``, :mod:`remus_sonar.faults`)."""
+    RUDDER_JITTER = 10
+    """A step's extra command delay (``rudder:jitter=S``, :mod:`remus_dynamics.faults`)."""
+    STATE_DROP = 11
+    """Whether a published state is lost (``state:drop=P``, :mod:`remus_dynamics.faults`)."""
 
 
 def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
