@@ -53,7 +53,9 @@ from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_comma
                                          state_ned3d_cdr, stern_plane_from_cdr)
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
 from remus_msgs_py.params import ConfigError, build, to_mapping
+from remus_msgs_py.ros.live_tf import live_tf
 from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+import remus_msgs_py.tf as tf
 from remus_msgs_py.ros.rosparams import declare_mapping
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.time import Time
@@ -141,6 +143,8 @@ class RunParams:
     publish_clock: bool = True
     clock_period: float = 0.0
     skip_unsubscribed: bool = True
+    publish_tf: bool = True
+    """``/tf`` and ``/tf_static`` live where ``tf2_msgs`` is importable (remus_msgs_py.ros.live_tf)."""
     vertical: bool = False
     run_dir: str = ''
     """Realtime: the folder ``realtime.json`` (:meth:`RealtimeHealth.summary`) is written to
@@ -210,6 +214,7 @@ class DynamicsNode(Node):
         self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, publisher_profile(c.STATE_NED))
         self.odom_pub = self.create_publisher(Odometry, c.STATE.name, publisher_profile(c.STATE))
         self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, publisher_profile(c.POSE))
+        self.live_tf = live_tf(self, self.p.publish_tf)  # None without tf2_msgs (the PyPI wheels)
         # the hot path publishes and takes CDR bytes (remus_msgs_py.cdr): no Python message objects
         self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
                                                    topic_profile(c.RUDDER), raw=True)
@@ -284,6 +289,8 @@ class DynamicsNode(Node):
                 self.odom_pub.publish(odometry3d_cdr(ns, x3, self.current))
             if not skip or self.pose_pub.get_subscription_count():
                 self.pose_pub.publish(pose3d_cdr(ns, x3))
+            if self.live_tf is not None:
+                self.live_tf.publish(tf.map_to_base(ns, x3[0], x3[1], x3[2], x3[5], x3[6]))
             self.last_send = time.monotonic()
             if self.health is not None:
                 self.health.published(self.step, self.last_send)
@@ -296,6 +303,8 @@ class DynamicsNode(Node):
             self.odom_pub.publish(odometry_cdr(ns, self.x, self.model.speed, self.current))
         if not skip or self.pose_pub.get_subscription_count():
             self.pose_pub.publish(pose_cdr(ns, self.x))
+        if self.live_tf is not None:
+            self.live_tf.publish(tf.map_to_base(ns, self.x.north, self.x.east, self.x.psi))
         self.last_send = time.monotonic()
         if self.health is not None:
             self.health.published(self.step, self.last_send)

@@ -8,11 +8,11 @@ Odometry on ``/remus/state`` carries it.
 
 No ``tf2_msgs`` wheel exists for the PyPI ROS 2 distribution, so rclpy cannot publish the type
 here. The recorder writes ``/tf`` (one TFMessage per state) and ``/tf_static`` (once) into every
-bag with these bytes. The type's ``.msg`` file and its REP-2011 type description
+bag with these bytes, and where ``tf2_msgs`` is importable (a full ROS install) remus-dynamics
+publishes the same bytes live (:mod:`remus_msgs_py.ros.live_tf`). The type's ``.msg`` file and its REP-2011 type description
 (:data:`VENDORED_SHARE`, made by ``scripts/vendor-tf2-msgs`` from the installed geometry_msgs
 descriptions and checked against them by tests/msgs/test_tf.py) let the bag writer store the
-``ros2msg`` schema and type hash rosbag2 would. Where ``tf2_msgs`` is importable (a full ROS
-install), a node may publish the same bytes live with ``raw=True`` publishers.
+``ros2msg`` schema and type hash rosbag2 would.
 
 No rclpy here.
 """
@@ -24,15 +24,18 @@ from typing import NamedTuple, Sequence
 
 from . import frames
 from .cdr import LE_HEADER, CdrError
+from .contract import QosSpec
 
-__all__ = ['TF', 'TF_STATIC', 'TF_TYPE', 'Transform', 'VENDORED_SHARE', 'base_to_sonar',
+__all__ = ['QOS', 'TF', 'TF_STATIC', 'TF_TYPE', 'Transform', 'VENDORED_SHARE', 'base_to_sonar',
            'map_to_base', 'odometry_transform', 'read_tf_message', 'tf_message']
 
 TF = '/tf'
 TF_STATIC = '/tf_static'
 TF_TYPE = 'tf2_msgs/msg/TFMessage'
-"""``/tf``: volatile, reliable, depth 100; ``/tf_static``: transient local, reliable, depth 1
-(tf2's own QoS for the two topics)."""
+QOS = {TF: QosSpec('reliable', 'volatile', 'keep_last', 100),
+       TF_STATIC: QosSpec('reliable', 'transient_local', 'keep_last', 1)}
+"""tf2's own QoS for the two topics: ``/tf`` volatile, reliable, depth 100; ``/tf_static``
+transient local, reliable, depth 1. Live publishers offer them and a bag states them."""
 VENDORED_SHARE = Path(__file__).resolve().parent / 'data' / 'share'
 """A ``share/`` folder holding ``tf2_msgs/msg/TFMessage.msg`` and ``.json`` (see the module)."""
 

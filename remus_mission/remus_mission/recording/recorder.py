@@ -35,9 +35,8 @@ _CONTRACT_NAMES = tuple(t.name for t in c.TOPICS) + (tf.TF, tf.TF_STATIC)
 """The recorded topics by default: the contract's, and the tf the recorder writes from the state
 (:mod:`remus_msgs_py.tf`: no tf2_msgs publisher exists here, so a viewer of the bag still gets
 ``map -> base_link`` and ``base_link -> sonar``)."""
-TF_QOS = {tf.TF: c.QosSpec('reliable', 'volatile', 'keep_last', 100),
-          tf.TF_STATIC: c.QosSpec('reliable', 'transient_local', 'keep_last', 1)}
-"""The QoS a bag states for the written tf topics: tf2's own for ``/tf`` and ``/tf_static``."""
+TF_QOS = tf.QOS
+"""The QoS a bag states for the written tf topics: tf2's own (:data:`remus_msgs_py.tf.QOS`)."""
 
 
 @dataclass(frozen=True)
