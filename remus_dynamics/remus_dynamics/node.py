@@ -487,9 +487,10 @@ class DynamicsNode(Node):
             self.publish_state(first=False)  # (a lagging peer behind is working through its queue: no resend)
 
     def report_health(self, final: bool = False) -> None:
-        """Realtime: ``/diagnostics`` now; ``final`` (the mission ended, or the node stops before
-        it did): also ``realtime.json`` in the run folder (if given), once, so it is the last
-        ``/diagnostics`` the recorder took."""
+        """Realtime: ``/diagnostics`` now, and ``realtime.json`` in the run folder (if given): the
+        summary so far, which ``remus-sim run``'s live progress line shows; ``final`` (the mission
+        ended, or the node stops before it did): the last of both, once, so the file is the
+        last ``/diagnostics`` the recorder took."""
         if self.health is None or (final and self.health_written):
             return
         summary = self.health_summary()
@@ -505,8 +506,8 @@ class DynamicsNode(Node):
         msg.status = [status]
         self.diag_pub.publish(msg)
         self.diag_at = time.monotonic()
-        if final and self.p.run_dir:
-            self.health_written = True
+        if self.p.run_dir:
+            self.health_written = final
             path = Path(self.p.run_dir) / 'realtime.json'
             tmp = path.with_suffix('.json.tmp')
             tmp.write_text(json.dumps(summary, indent=1) + '\n', encoding='utf-8')

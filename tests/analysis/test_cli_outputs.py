@@ -138,3 +138,18 @@ def test_a_named_subcommand_imports_its_own_module_alone():
     from remus_mission.cli import SUBCOMMANDS, build_parser
     helptext = build_parser().format_help()
     assert all(name in helptext for name in SUBCOMMANDS)
+
+
+def test_the_live_progress_line_shows_the_realtime_health_so_far(tmp_path):
+    """``remus-sim run`` shows the dynamics' running realtime summary on its progress line."""
+    import io
+    import json as _json
+    from remus_mission.cli.run import _progress_printer, health_line
+    assert health_line(tmp_path) == ''  # lockstep: no realtime.json
+    (tmp_path / 'realtime.json').write_text(_json.dumps(
+        {'lateness_ms': {'p50': 0.4, 'p99': 2.25, 'max': 9.0}, 'held_steps': 3, 'late_steps': 1}))
+    out = io.StringIO()
+    _progress_printer(out, tmp_path)({'t': 10.0, 'waypoint': 0, 'waypoints': 4}, 2.0)
+    assert 'lateness p99 2.2 ms, 3 held, 1 late' in out.getvalue() and '5.0x real time' in out.getvalue()
+    (tmp_path / 'realtime.json').write_text('{"lateness_ms": ')  # caught mid-write: no health
+    assert health_line(tmp_path) == ''

@@ -113,16 +113,29 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                        help='do not record the run')
 
 
-def _progress_printer(stream: Any) -> Any:
+def _progress_printer(stream: Any, run_dir: Path) -> Any:
+    """The live progress line: simulated time, real-time factor, waypoint, nearest contact and,
+    in realtime, the timing health so far (the dynamics' ``realtime.json``, about once a second)."""
     def show(p: dict[str, Any], wall: float) -> None:
         t = float(p.get('t', 0.0))
         rtf = t / wall if wall > 0 else 0.0
         near = p.get('nearest_contact')
         near_s = f'{near:.1f} m' if isinstance(near, (int, float)) and math.isfinite(near) else '-'
         stream.write(f"\r  t={t:8.2f} s  {rtf:6.1f}x real time  waypoint {int(p.get('waypoint', 0)) + 1} "
-                     f"of {p.get('waypoints', '?')}  nearest contact {near_s}   ")
+                     f"of {p.get('waypoints', '?')}  nearest contact {near_s}{health_line(run_dir)}   ")
         stream.flush()
     return show
+
+
+def health_line(run_dir: Path) -> str:
+    """``  lateness p99 X ms, H held, L late`` from the run's ``realtime.json``; '' without one."""
+    try:
+        h = json.loads((run_dir / 'realtime.json').read_text(encoding='utf-8'))
+        p99 = h['lateness_ms']['p99']
+        return (f"  lateness p99 {p99 or 0.0:.1f} ms, {int(h['held_steps'])} held, "
+                f"{int(h['late_steps'])} late")
+    except (OSError, ValueError, KeyError, TypeError):
+        return ''
 
 
 def main(args: argparse.Namespace) -> int:
@@ -177,7 +190,7 @@ def main(args: argparse.Namespace) -> int:
                   + (f", nodes on CPU {','.join(map(str, cpus))}" if cpus else '') + ')', file=sys.stderr)
         if 'mission' not in nodes:
             print('no mission node: the run ends with Ctrl-C or when a node exits', file=sys.stderr)
-        result = execute(plan, progress=_progress_printer(sys.stderr) if tty else None)
+        result = execute(plan, progress=_progress_printer(sys.stderr, plan.run_dir) if tty else None)
     if tty:
         sys.stderr.write('\r' + ' ' * 78 + '\r')
     run_info = {'run_dir': str(run_dir), 'domain_id': lock.domain_id, 'mode': args.mode,
