@@ -38,33 +38,31 @@ import json
 import math
 import os
 import time
-from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Literal, NoReturn
+from typing import Any, NoReturn
 
-from rclpy.node import Node
-
-from remus_msgs_py import contract as c
-from remus_msgs_py.ros.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
-                                   rudder_from_cdr, state_ned_cdr, status_from_msg)
-from remus_msgs_py.lockstep import (ANSWERS3D, RUDDER_ANSWER, SPEED_ANSWER, STERN_ANSWER, Await,
-                                    Lagging, clock_due, clock_interval)
-from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_command_from_cdr,
-                                         state_ned3d_cdr, stern_plane_from_cdr)
-from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
-from remus_msgs_py.params import ConfigError, build, to_mapping
-from remus_msgs_py.ros.live_tf import live_tf
-from remus_msgs_py.ros.qos import publisher_profile, topic_profile
-import remus_msgs_py.tf as tf
-from remus_msgs_py.ros.rosparams import declare_mapping
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from rclpy.time import Time
-from geometry_msgs.msg import PoseStamped
+from geometry_msgs.msg import PoseStamped, TwistStamped
 from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rclpy.time import Time
 from rosgraph_msgs.msg import Clock
-from geometry_msgs.msg import TwistStamped
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
+
+import remus_msgs_py.tf as tf
+from remus_msgs_py import contract as c
+from remus_msgs_py.lockstep import (ANSWERS3D, RUDDER_ANSWER, SPEED_ANSWER, STERN_ANSWER, Await,
+                                    Lagging, clock_due)
+from remus_msgs_py.params import ConfigError, build, to_mapping
+from remus_msgs_py.ros.convert import (ConvertError, ack_from_cdr, clock_cdr, odometry_cdr, pose_cdr,
+                                       rudder_from_cdr, state_ned_cdr, status_from_msg)
+from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_command_from_cdr,
+                                         state_ned3d_cdr, stern_plane_from_cdr)
+from remus_msgs_py.ros.live_tf import live_tf
+from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
+from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+from remus_msgs_py.ros.rosparams import declare_mapping
 
 from .diving import DivingState
 from .faults import (RudderFaults, WatchdogStage, apply_rudder_faults, initial_rudder_faults,
@@ -74,101 +72,9 @@ from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
 from .params import DynamicsParams, VehicleParams, default_vehicle_data
 from .plant3d import Plant3D, advance3d, apply_fins, compile_vehicle3d, initial_plant3d
+from .run_params import RunParams
 
 __all__ = ['DynamicsNode', 'RunParams', 'main']
-
-
-@dataclass(frozen=True)
-class StartParams:
-    """Initial state: NED position [m], heading [deg], sway [m/s], yaw rate [rad/s]; depth [m]
-    (3-D runs only)."""
-
-    north: float = 0.0
-    east: float = 0.0
-    psi_deg: float = 0.0
-    v: float = 0.0
-    r: float = 0.0
-    depth: float = 0.0
-
-
-@dataclass(frozen=True)
-class CurrentParams:
-    """Water current, NED [m/s]."""
-
-    north: float = 0.0
-    east: float = 0.0
-
-
-@dataclass(frozen=True)
-class LockstepParams:
-    """Lockstep handshake: extra ack ``participants``, of which ``lagging`` ones may be up to
-    ``lag`` steps behind (:mod:`remus_msgs_py.lockstep`); wall-clock ``timeout`` per step [s],
-    ``startup_timeout`` for the peers to appear [s], ``resend_period`` [s]."""
-
-    participants: tuple[str, ...] = ()
-    lagging: tuple[str, ...] = ()
-    lag: int = 0
-    timeout: float = 10.0
-    startup_timeout: float = 60.0
-    resend_period: float = 0.5
-
-    def __post_init__(self) -> None:
-        stray = sorted(set(self.lagging) - set(self.participants))
-        if stray:
-            raise ValueError(f'lockstep.lagging names {stray}, which are not in lockstep.participants')
-        if not 0 <= self.lag <= c.MAX_LAG:
-            raise ValueError(f'lockstep.lag must be 0..{c.MAX_LAG} steps, got {self.lag}')
-
-
-@dataclass(frozen=True)
-class WatchdogParams:
-    """Realtime command watchdog: ``centre_after`` [s, wall] without a rudder command, the rudder
-    is centred rather than held (negative: held until the ``silence_timeout`` abort)."""
-
-    centre_after: float = 1.0
-
-
-@dataclass(frozen=True)
-class RunParams:
-    """Everything this node takes besides the vehicle: step, duration, start, mode and pacing."""
-
-    dt: float = 0.0625
-    duration: float = 1800.0
-    mode: Literal['lockstep', 'realtime'] = 'lockstep'
-    rate: float = 1.0
-    silence_timeout: float = 10.0
-    start: StartParams = StartParams()
-    current: CurrentParams = CurrentParams()
-    lockstep: LockstepParams = LockstepParams()
-    publish_clock: bool = True
-    clock_period: float = 0.0
-    skip_unsubscribed: bool = True
-    publish_tf: bool = True
-    """``/tf`` and ``/tf_static`` live where ``tf2_msgs`` is importable (remus_msgs_py.ros.live_tf)."""
-    vertical: bool = False
-    run_dir: str = ''
-    """Realtime: the folder ``realtime.json`` (:meth:`RealtimeHealth.summary`) is written to
-    when the mission ends and when the node stops; empty: not written."""
-    diagnostics_period: float = 1.0
-    """[s, wall] between realtime ``/diagnostics`` messages."""
-    watchdog: WatchdogParams = WatchdogParams()
-
-    def __post_init__(self) -> None:
-        if self.dt <= 0.0 or self.duration <= 0.0 or self.rate <= 0.0:
-            raise ValueError(f'dt, duration and rate must be > 0, got {self.dt}, {self.duration}, {self.rate}')
-        if not self.clock_period >= 0.0:
-            raise ValueError(f'clock_period must be >= 0 s (0: every step), got {self.clock_period}')
-
-    @property
-    def clock_interval(self) -> float:
-        """Simulated time [s] between /clock messages: ``clock_period`` in whole steps, >= 1.
-
-        /clock sets every ``use_sim_time`` node's clock; no lockstep participant needs it (each
-        answers the stamped state), and each /clock costs a delivery to every node, about a
-        quarter of a lockstep step's middleware work (docs/performance.md). A simulator's
-        clock may be coarser than its step: gazebo_ros (Gazebo classic) publishes it at 10 Hz.
-        """
-        return clock_interval(self.clock_period, self.dt)
 
 
 class DynamicsNode(Node):

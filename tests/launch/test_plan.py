@@ -12,7 +12,7 @@ import pytest
 
 import yaml
 
-from remus_dynamics.node import LockstepParams, RunParams
+from remus_dynamics.run_params import LockstepParams, RunParams
 from remus_mission.launch.orchestrate import RunPlan, cpus_for, lagging, node_specs, participants
 from remus_mission.launch.procs import ProcessSpec, start, stop_all
 from remus_mission.scenario import find_scenario, load_scenario
