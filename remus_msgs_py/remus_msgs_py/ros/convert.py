@@ -39,7 +39,7 @@ __all__ = [
     'state_ned_msg', 'status_from_msg', 'status_msg', 'time_msg', 'waypoints_from_path',
     # the same messages as CDR bytes (publish with Publisher.publish(bytes), read raw=True)
     'ack_cdr', 'ack_from_cdr', 'clock_cdr', 'contacts_from_cdr', 'debug_cdr', 'debug_from_cdr',
-    'laserscan_cdr', 'odometry_cdr', 'pointcloud_cdr', 'pose_cdr', 'rudder_cdr', 'rudder_from_cdr',
+    'joint_from_cdr', 'laserscan_cdr', 'odometry_cdr', 'pointcloud_cdr', 'pose_cdr', 'rudder_cdr', 'rudder_from_cdr',
     'state_from_ned_cdr', 'state_ned_cdr',
     # issue 13: the lost-ping cloud (contract.LOST_PING_HEIGHT)
     'lost_ping_cdr', 'ping_from_cdr',
@@ -484,16 +484,26 @@ def rudder_cdr(ns: int, delta: float) -> bytes:
 
 def rudder_from_cdr(data: bytes) -> tuple[int, float]:
     """:func:`rudder_from_msg` of the CDR bytes of any JointState."""
+    return joint_from_cdr(data, c.RUDDER.name, c.RUDDER_JOINT)
+
+
+def joint_from_cdr(data: bytes, where: str, joint: str) -> tuple[int, float]:
+    """``(stamp ns, position)`` of the joint named ``joint`` in the CDR bytes of any
+    JointState on topic ``where``: the rudder's and the stern plane's one reader. ConvertError
+    (naming ``where``) for no such joint, a non-finite position or a negative stamp."""
     try:
         msg = cdr.read_joint_state(data)
     except cdr.CdrError as exc:
-        raise ConvertError(f'{c.RUDDER.name}: {exc}') from None
+        raise ConvertError(f'{where}: {exc}') from None
     try:
-        delta = float(msg.position[msg.name.index(c.RUDDER_JOINT)])
+        position = float(msg.position[msg.name.index(joint)])
     except (ValueError, IndexError):
-        raise ConvertError(f"{c.RUDDER.name}: expected a joint named {c.RUDDER_JOINT!r} with a "
+        raise ConvertError(f"{where}: expected a joint named {joint!r} with a "
                            f'position, got names {msg.name}') from None
-    return _checked_rudder(msg.ns, delta)
+    _check_stamp(msg.ns, where)
+    if not math.isfinite(position):
+        raise ConvertError(f'{where}: expected a finite {joint} position, got {position!r}')
+    return msg.ns, position
 
 
 def debug_msg(values: c.DebugValues, out: Float64MultiArray | None = None) -> Float64MultiArray:

@@ -20,7 +20,7 @@ from .. import contract as c
 from ..frames import (bearing_flu_to_frd, bearing_frd_to_flu, body_frd_to_flu, depth_to_enu_z,
                       ned_to_enu, psi_to_enu_yaw, quaternion_from_enu_yaw_pitch, theta_to_flu_pitch,
                       vertical_frd_to_flu)
-from .convert import ConvertError, _check_finite, _check_stamp, _check_time
+from .convert import ConvertError, _check_finite, _check_stamp, _check_time, joint_from_cdr
 
 __all__ = ['NedState3D', 'contacts3d_from_cdr', 'odometry3d_cdr', 'pointcloud3d_cdr',
            'pose3d_cdr', 'speed_command_cdr', 'speed_command_from_cdr', 'state3d_from_ned_cdr',
@@ -137,20 +137,7 @@ def stern_plane_cdr(ns: int, delta_s: float) -> bytes:
 def stern_plane_from_cdr(data: bytes) -> tuple[int, float]:
     """``(stamp ns, delta_s)`` of any JointState with a ``stern_plane`` joint; ConvertError
     for none, a non-finite position or a negative stamp."""
-    where = c.STERN_PLANE.name
-    try:
-        msg = cdr.read_joint_state(data)
-    except cdr.CdrError as exc:
-        raise ConvertError(f'{where}: {exc}') from None
-    try:
-        delta = float(msg.position[msg.name.index(c.STERN_PLANE_JOINT)])
-    except (ValueError, IndexError):
-        raise ConvertError(f'{where}: expected a joint named {c.STERN_PLANE_JOINT!r} with a '
-                           f'position, got names {msg.name}') from None
-    _check_stamp(msg.ns, where)
-    if not math.isfinite(delta):
-        raise ConvertError(f'{where}: expected a finite {c.STERN_PLANE_JOINT} position, got {delta!r}')
-    return msg.ns, delta
+    return joint_from_cdr(data, c.STERN_PLANE.name, c.STERN_PLANE_JOINT)
 
 
 def speed_command_cdr(ns: int, speed: float) -> bytes:
