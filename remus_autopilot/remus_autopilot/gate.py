@@ -36,6 +36,7 @@ from remus_dynamics.diving import DivingState
 from remus_dynamics.model import VehicleState
 from remus_msgs_py.contract import DebugValues, DebugValues3D
 from remus_msgs_py.lockstep import Answered, ping_due
+from remus_sonar.latency import DelayLine, delivered, sent
 
 from .autopilot import Autopilot, AutopilotState, Command, initial_state, step
 from .degraded import SonarLossPolicy, on_ping
@@ -87,6 +88,9 @@ class GatePlan:
     ping_period: float = 0.0
     timeout: float = 5.0
     on_sonar_loss: SonarLossPolicy = 'keep_track'
+    latency_ns: int = 0
+    """The sonar's latency in whole steps, as ns (:func:`remus_sonar.latency.latency_ns`): a
+    ping's contacts are used from the first state that much after it; 0: at once."""
 
 
 class Pending(NamedTuple):
@@ -129,7 +133,8 @@ class AnswerGate:
     """The autopilot node between messages: the mission's compiled autopilot (None: none yet)
     and its ``state``; the ``pending`` state; contacts received ``early`` by stamp (lockstep),
     ``held`` (of the last ping used) and ``latest`` (realtime); ``next_ping`` [s] as in the
-    runner; the last state ``answered`` with its :class:`Reply`."""
+    runner; the last state ``answered`` with its :class:`Reply`; with a sonar latency, the
+    contacts not delivered yet (``line``, :mod:`remus_sonar.latency`)."""
 
     ap: Autopilot | Autopilot3D | None = None
     state: AutopilotState | AutopilotState3D = initial_state()
@@ -139,6 +144,7 @@ class AnswerGate:
     latest: Any = _NONE
     next_ping: float | None = None
     answered: Answered[Reply] = Answered()
+    line: DelayLine | None = None
 
 
 def gate_mission(plan: GatePlan, gate: AnswerGate, ap: Autopilot | Autopilot3D
@@ -183,9 +189,15 @@ def gate_returns3d(plan: GatePlan, gate: AnswerGate, ns: int, returns: Returns3D
 
 
 def _contacts(plan: GatePlan, gate: AnswerGate, ns: int, got: Any) -> tuple[AnswerGate, Action]:
+    if not plan.lockstep and plan.latency_ns:  # realtime: due latency_ns after their ping
+        return replace(gate, latest=got, line=sent(_line(plan, gate), ns, got)), None
     if not plan.lockstep or ns <= gate.answered.ns:
         return replace(gate, latest=got), None
     return _answer(plan, replace(gate, latest=got, early={**gate.early, ns: got}))
+
+
+def _line(plan: GatePlan, gate: AnswerGate) -> DelayLine:
+    return gate.line if gate.line is not None else DelayLine(plan.latency_ns)
 
 
 def overdue(plan: GatePlan, gate: AnswerGate, now: float) -> Overdue | None:
@@ -247,18 +259,23 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
     if p is None or gate.ap is None:
         return gate, None
     due = ping_due(p.t, gate.next_ping)
-    early, held = gate.early, gate.held
+    early, held, line = gate.early, gate.held, gate.line
     if plan.lockstep:
         if due:
             got = early.get(p.ns)
             if got is None:
                 return gate, None
-            held = got
+            if plan.latency_ns:
+                line = sent(_line(plan, gate), p.ns, got)
+            else:
+                held = got
         early = {k: v for k, v in early.items() if k > p.ns}
-    else:
+    elif not plan.latency_ns:
         held = gate.latest
+    if plan.latency_ns:
+        line, held = delivered(_line(plan, replace(gate, line=line)), p.ns, held)
     reply, state = _step(plan, gate.ap, p, gate.state, held)
-    gate = replace(gate, state=state, pending=None, early=early, held=held,
+    gate = replace(gate, state=state, pending=None, early=early, held=held, line=line,
                    next_ping=p.t + plan.ping_period if due else gate.next_ping,
                    answered=Answered(p.ns, reply))
     return gate, reply

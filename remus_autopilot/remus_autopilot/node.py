@@ -14,6 +14,9 @@ A lost ping (the sonar's lost-ping cloud, ``contract.LOST_PING_HEIGHT``) answers
 state is answered under ``autopilot.on_sonar_loss`` (:mod:`remus_autopilot.degraded`) and the
 debug vector's ``nearest_contact`` is NaN until the next ping.
 
+``latency:=S`` (the sonar's, in whole steps: ``remus_sonar.latency``): a ping's contacts are used
+from the first state S after it, in both modes, as the runner does.
+
 Parameters: ``autopilot.*`` (the package's YAML keys, dotted), ``vehicle.*`` (the controller is
 designed on this model), ``watch_radius`` (per-waypoint W_R [m], negative = the default).
 
@@ -70,7 +73,8 @@ class AutopilotNode(Node):
                             source, 'autopilot')
         self.vehicle = build(VehicleParams, declare_mapping(self, default_vehicle_data(), 'vehicle'),
                              source, 'vehicle')
-        opts = declare_mapping(self, {'mode': 'lockstep', 'ping_period': 0.0, 'contacts_input': 'points',
+        opts = declare_mapping(self, {'mode': 'lockstep', 'ping_period': 0.0, 'latency': 0.0,
+                                      'contacts_input': 'points',
                                       'state_input': 'ned', 'contacts_timeout': 5.0,
                                       'watch_radius': [], 'vertical': False, 'waypoint_depth': [],
                                       'waypoint_altitude': [], 'waypoint_speed': [], 'seabed': ''}, '')
@@ -91,8 +95,11 @@ class AutopilotNode(Node):
                 except ValueError as exc:
                     raise ConfigError(source, 'seabed', f'expected a seabed mapping as JSON ({exc})') from None
             self.seabed_at = seabed_depth_function(seabed)
+        if not float(opts['latency']) >= 0.0:
+            raise ConfigError(source, 'latency', f"expected a sonar latency >= 0 s, got {opts['latency']!r}")
         self.plan = GatePlan(opts['mode'] == 'lockstep', float(opts['ping_period']),
-                             float(opts['contacts_timeout']), self.params.on_sonar_loss)
+                             float(opts['contacts_timeout']), self.params.on_sonar_loss,
+                             c.stamp_ns(float(opts['latency'])))
         self.watch_radius = [None if w < 0.0 else float(w) for w in opts['watch_radius']]
         self.gate = AnswerGate()
         self.bad = BadMessages(self.get_logger())

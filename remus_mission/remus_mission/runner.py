@@ -32,7 +32,9 @@ from remus_autopilot.degraded import degraded_intervals, on_ping
 from remus_dynamics.faults import apply_rudder_faults, initial_rudder_faults
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
+from remus_msgs_py.contract import stamp_ns
 from remus_sonar.faults import ping_lost
+from remus_sonar.latency import DelayLine, delivered, latency_ns, sent
 from remus_sonar.realism import noise_reach
 from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet, ping_real
 
@@ -80,6 +82,12 @@ def initial_vehicle_state(s: Scenario) -> VehicleState:
     return VehicleState(s.start.north, s.start.east, s.psi0, s.start.v, s.start.r)
 
 
+def delay_line(s: Scenario) -> DelayLine | None:
+    """The sonar's latency line (:mod:`remus_sonar.latency`), None without latency (the thesis)."""
+    delay = latency_ns(s.sonar.latency, s.dt)
+    return DelayLine(delay) if delay else None
+
+
 def compile_scenario(s: Scenario) -> Simulation:
     """Build every core object a run of ``s`` needs, once."""
     ap = build_autopilot(s.autopilot, s.vehicle, (s.start.north, s.start.east),
@@ -118,14 +126,21 @@ def run(sim: Simulation) -> RunLog:
     log_state, log_command = states.append, commands.append
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
     real, seed = sonar.realism.enabled, sim.scenario.seed
+    line = delay_line(sim.scenario)
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
             if real:  # remus_sonar.realism: every draw keyed on (seed, step i, point)
-                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
+                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
             else:
-                contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
+                fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
+            if line is None:
+                contacts = fresh
+            else:
+                line = sent(line, stamp_ns(t), fresh)
+        if line is not None:  # remus_sonar.latency: the ping's contacts arrive later
+            line, contacts = delivered(line, stamp_ns(t), contacts)
         cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
         log_state(x)
         log_command(cmd)
@@ -158,17 +173,24 @@ def _run_faulted(sim: Simulation) -> RunLog:
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
     real, seed = sonar.realism.enabled, s.seed
     completed = False
+    line = delay_line(s)
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
             lost = ping_lost(sonar_faults, seed, i, t)
             if lost:
-                contacts = Contacts.empty()
+                fresh = Contacts.empty()
             elif real:
-                contacts, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
+                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
             else:
-                contacts, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
+                fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
+            if line is None:
+                contacts = fresh
+            else:
+                line = sent(line, stamp_ns(t), (fresh, lost))
+        if line is not None:
+            line, (contacts, lost) = delivered(line, stamp_ns(t), (contacts, lost))
         decision = on_ping(policy, lost)
         cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
         states.append(x)

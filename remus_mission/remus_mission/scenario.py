@@ -301,6 +301,9 @@ def _check_vertical(s: Scenario, source: str) -> None:
         if getattr(s.sonar, block).enabled:
             raise ConfigError(source, f'sonar.{block}.enabled', 'the realistic sonar is planar so '
                               'far (docs/sonar-realism.md); switch it off in a vertical scenario')
+    if s.sonar.latency:
+        raise ConfigError(source, 'sonar.latency', 'the sonar latency is planar so far '
+                          '(docs/sonar-realism.md); set it to 0 in a vertical scenario')
     if s.vehicle.diving is None or s.vehicle.surge is None:
         raise ConfigError(source, 'vehicle.diving' if s.vehicle.diving is None else 'vehicle.surge',
                           'vertical: true needs the vehicle\'s diving and surge blocks')
@@ -370,6 +373,10 @@ def require_ideal_sonar(s: Scenario, command: str) -> None:
             raise ConfigError(s.source, f'sonar.{block}.enabled', f'the realistic sonar is not in '
                               f'remus-sim {command} yet (its vectorised core is the ideal sonar); '
                               'run it with remus-sim local, run or run-batch')
+    if s.sonar.latency:
+        raise ConfigError(s.source, 'sonar.latency', f'the sonar latency is not in remus-sim '
+                          f'{command} yet (its vectorised core uses each ping at once); run it '
+                          'with remus-sim local, run or run-batch')
 
 
 def _check_legs(spec: ScenarioFile, source: str) -> None:

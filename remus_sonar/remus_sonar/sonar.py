@@ -77,6 +77,7 @@ class SonarParams:
     apply_field_of_view: bool = True
     wrap_bearing: bool = True
     ping_period: float = 0.0
+    latency: float = 0.0
     fan3d: Sonar3DParams = Sonar3DParams()
     detection: DetectionParams = DetectionParams()
     measurement: MeasurementParams = MeasurementParams()
@@ -93,9 +94,9 @@ class SonarParams:
             raise ValueError(f'max_range must be > 0 m, got {self.max_range}')
         if not 0.0 < self.field_of_view_deg <= 360.0:
             raise ValueError(f'field_of_view_deg must be in (0, 360], got {self.field_of_view_deg}')
-        for name in ('bearing_resolution_deg', 'range_resolution', 'ping_period'):
-            if getattr(self, name) < 0.0:
-                raise ValueError(f'{name} must be >= 0, got {getattr(self, name)}')
+        for name in ('bearing_resolution_deg', 'range_resolution', 'ping_period', 'latency'):
+            if not getattr(self, name) >= 0.0 or not math.isfinite(getattr(self, name)):
+                raise ValueError(f'{name} must be a finite number >= 0, got {getattr(self, name)}')
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ import yaml
 
 from remus_msgs_py.paramfile import params_file
 from remus_msgs_py.params import to_mapping
+from remus_sonar.latency import latency_steps
 
 from ..runner3d import build_autopilot_of, sonar_reach
 from ..scenario import Scenario
@@ -79,6 +80,7 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
         'autopilot': {
             'use_sim_time': True, 'autopilot': to_mapping(s.autopilot), 'vehicle': vehicle,
             'mode': mode, 'ping_period': s.sonar.ping_period, 'contacts_timeout': timeout / 2.0,
+            'latency': latency_steps(s.sonar.latency, s.dt) * s.dt,  # whole steps (remus_sonar.latency)
             'watch_radius': [-1.0 if w.watch_radius is None else w.watch_radius for w in s.waypoints],
         },
         'mission': {

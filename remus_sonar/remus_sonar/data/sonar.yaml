@@ -7,6 +7,9 @@ range_resolution: 1.0        # [m]; 0 reports exact ranges
 apply_field_of_view: true    # false = the Appendix A window test, which is always true
 wrap_bearing: true           # false = Appendix A: bearing = atan2(..) - psi, not wrapped
 ping_period: 0.0             # [s] between pings; 0 = one ping per simulation step (the thesis)
+latency: 0.0                 # [s] from a ping to its contacts reaching the autopilot, in whole steps
+                             # (rounded to the nearest); 0 = the thesis. A real FLS delays its
+                             # contacts by its ping's processing and link (assumption: about 0.1 s)
 # The 3-D fan (remus_sonar.fan3d, docs/world.md), off by default: the 2-D fan above is the
 # thesis's model. Aperture after Fodrea (2002) Ch. VI.B: "from ten degrees above the horizontal
 # to thirty degrees below".
