@@ -1,5 +1,6 @@
 """remus-foxglove: a WebSocket client subscribes to the live run's channels and decodes what it
-receives with the advertised ros2msg schemas (issue 14 item 3)."""
+receives with the advertised ros2msg schemas; the bridge subscribes to a ROS topic only while a
+client subscribes to a channel it feeds (issue 14 item 3)."""
 from __future__ import annotations
 
 import contextlib
@@ -11,10 +12,11 @@ import time
 
 import pytest
 
+from remus_mission.recording import foxglove_demand as demand
 from remus_msgs_py import contract as c
 from remus_msgs_py import tf
 
-from .conftest import BIN, ros_env
+from .conftest import BIN, ros_env, start, stop
 
 websockets = pytest.importorskip('websockets.sync.client')
 pytest.importorskip('foxglove')
@@ -25,9 +27,11 @@ SHORT = str(__import__('pathlib').Path(__file__).parents[1] / 'ros' / 'data' / '
 
 
 class Client:
-    """A Foxglove WebSocket client: subscribes to every advertised channel, keeps what comes."""
+    """A Foxglove WebSocket client: subscribes to the advertised channels (``wanted`` topics;
+    None: every one), keeps what comes."""
 
-    def __init__(self, port: int) -> None:
+    def __init__(self, port: int, wanted: set[str] | None = None) -> None:
+        self.wanted = wanted
         self._stack = contextlib.ExitStack()
         self.ws = self._stack.enter_context(websockets.connect(
             f'ws://127.0.0.1:{port}', subprotocols=['foxglove.sdk.v1']))
@@ -52,13 +56,19 @@ class Client:
                     subs = []
                     for ch in doc['channels']:
                         self.channels[ch['id']] = ch
-                        subs.append({'id': ch['id'], 'channelId': ch['id']})
+                        if self.wanted is None or ch['topic'] in self.wanted:
+                            subs.append({'id': ch['id'], 'channelId': ch['id']})
                     self.ws.send(json.dumps({'op': 'subscribe', 'subscriptions': subs}))
             elif frame[0] == 1:  # message data: subscription id, log time, payload
                 sub, log_time = struct.unpack_from('<IQ', frame, 1)
                 self.messages.append((self.channels[sub]['topic'], log_time, bytes(frame[13:])))
             elif frame[0] == 2:  # time
                 self.times.append(struct.unpack_from('<Q', frame, 1)[0])
+
+    def unsubscribe(self, topic: str) -> None:
+        """Unsubscribe from ``topic``'s channel (the subscription id is the channel id)."""
+        (sub,) = [i for i, ch in self.channels.items() if ch['topic'] == topic]
+        self.ws.send(json.dumps({'op': 'unsubscribe', 'subscriptionIds': [sub]}))
 
     def wait_for(self, pred, timeout: float = 30.0) -> None:
         end = time.monotonic() + timeout
@@ -173,3 +183,122 @@ def test_the_layout_names_contract_topics_and_the_debug_fields_it_says():
                 assert c.DEBUG_FIELDS[int(index.group(1))] in path['label'].replace(' ', '_'), path
             if topic == c.STATE_NED.name:
                 assert c.STATE_NED_FIELDS[int(index.group(1))] in path['label'], path
+
+
+PROBE = '''
+import json, sys, time
+import rclpy
+from rclpy.node import Node
+from nav_msgs.msg import Odometry, Path
+from sensor_msgs.msg import JointState
+from remus_msgs_py import contract as c
+from remus_msgs_py.ros.qos import publisher_profile
+rclpy.init()
+node = Node('foxglove_probe')
+pubs = {t.name: node.create_publisher(m, t.name, publisher_profile(t))
+        for t, m in ((c.RUDDER, JointState), (c.STATE, Odometry), (c.PATH, Path))}
+path = Path()
+path.header.frame_id = 'map'
+pubs[c.PATH.name].publish(path)  # once, long before any client: latched
+i = 0
+while rclpy.ok():
+    i += 1
+    rudder, state = JointState(), Odometry()
+    rudder.header.stamp.sec = state.header.stamp.sec = i
+    rudder.position = [0.01 * i]
+    state.header.frame_id, state.child_frame_id = 'map', 'base_link'
+    state.pose.pose.position.x = float(i)
+    state.pose.pose.orientation.w = 1.0
+    pubs[c.RUDDER.name].publish(rudder)
+    pubs[c.STATE.name].publish(state)
+    print(json.dumps({n: p.get_subscription_count() for n, p in pubs.items()}), flush=True)
+    rclpy.spin_once(node, timeout_sec=0.05)
+'''
+
+
+class Probe:
+    """A publisher of the rudder and the state (20 Hz) and of the path (once, latched), in its
+    own process; ``readers`` is how many subscribers each publisher sees now."""
+
+    def __init__(self, domain: int) -> None:
+        import sys
+        self.proc = start([sys.executable, '-c', PROBE], domain)
+        self.readers: dict[str, int] = {}
+        self._thread = threading.Thread(target=self._read, daemon=True)
+        self._thread.start()
+
+    def _read(self) -> None:
+        for line in self.proc.stdout:
+            self.readers = json.loads(line)
+
+    def wait_readers(self, topic: str, n: int, timeout: float = 15.0) -> None:
+        end = time.monotonic() + timeout
+        while self.readers.get(topic) != n:
+            assert time.monotonic() < end, f'{topic}: {self.readers.get(topic)} readers, expected {n}'
+            time.sleep(0.05)
+
+
+def test_the_bridge_subscribes_to_a_topic_only_while_a_client_subscribes_to_its_channel(tmp_path, domain):
+    probe = Probe(domain)
+    log = tmp_path / 'bridge.log'
+    with log.open('w') as err:
+        bridge = subprocess.Popen([str(BIN / 'remus-foxglove'), '--ros-args', '-p', 'port:=0'],
+                                  env=ros_env(domain), stdout=subprocess.DEVNULL, stderr=err,
+                                  text=True, start_new_session=True)
+    clients = []
+    try:
+        port = _served_port(log, bridge)
+        probe.wait_readers(c.PATH.name, 1)  # latched: subscribed before any client
+        time.sleep(1.0)  # time enough to match, were they subscribed
+        assert probe.readers[c.RUDDER.name] == 0 and probe.readers[c.STATE.name] == 0
+        viewer = Client(port, {c.RUDDER.name})
+        clients.append(viewer)
+        probe.wait_readers(c.RUDDER.name, 1)
+        viewer.wait_for(lambda: sum(t == c.RUDDER.name for t, _, _ in viewer.messages) >= 5)
+        assert {t for t, _, _ in viewer.messages} == {c.RUDDER.name}
+        rudder = viewer.decode(c.RUDDER.name, viewer.messages[-1][2])
+        assert rudder.position[0] == pytest.approx(0.01 * rudder.header.stamp.sec)
+        assert probe.readers[c.STATE.name] == 0  # nobody asked for the state or /tf
+        viewer.unsubscribe(c.RUDDER.name)
+        probe.wait_readers(c.RUDDER.name, 0)
+        late = Client(port, {c.PATH.name, tf.TF})  # the path was published before it came
+        clients.append(late)
+        late.wait_for(lambda: {c.PATH.name, tf.TF} <= {t for t, _, _ in late.messages})
+        assert late.decode(c.PATH.name, next(d for t, _, d in late.messages if t == c.PATH.name)
+                           ).header.frame_id == 'map'
+        probe.wait_readers(c.STATE.name, 1)  # /tf is made from the state
+        assert c.STATE.name not in {t for t, _, _ in late.messages}
+        (pose,) = late.decode(tf.TF, next(d for t, _, d in late.messages if t == tf.TF)).transforms
+        assert (pose.header.frame_id, pose.child_frame_id) == ('map', 'base_link')
+        assert pose.transform.translation.x == pose.header.stamp.sec  # the probe's x is its step
+        late.close()
+        clients.remove(late)
+        probe.wait_readers(c.STATE.name, 0)  # a client that leaves unsubscribes
+        assert probe.readers[c.PATH.name] == 1
+    finally:
+        for client in clients:
+            client.close()
+        code, _, _ = stop(bridge)
+        stop(probe.proc)
+    assert code == 0, log.read_text()
+
+
+def test_a_topic_is_wanted_while_any_client_subscribes_to_a_channel_it_feeds():
+    sources = {tf.TF: c.STATE.name}
+    latched = {c.PATH.name}
+    d = demand.Demand()
+    assert demand.ros_topics(demand.watched(d), sources=sources, always=latched) == latched
+    d = demand.subscribe(demand.subscribe(d, c.RUDDER.name, 1), c.RUDDER.name, 2)
+    d = demand.subscribe(d, tf.TF, 2)
+    assert demand.ros_topics(demand.watched(d), sources=sources, always=latched) == {
+        c.RUDDER.name, c.STATE.name, c.PATH.name}
+    d = demand.unsubscribe(d, c.RUDDER.name, 1)
+    assert c.RUDDER.name in demand.watched(d)  # client 2 still watches it
+    d = demand.unsubscribe(demand.unsubscribe(d, c.RUDDER.name, 2), tf.TF, 2)
+    assert demand.watched(d) == frozenset() and d.clients == {}
+    assert demand.unsubscribe(d, c.RUDDER.name, 7) == d  # never subscribed: no change
+
+
+def test_changes_say_which_subscriptions_to_make_and_which_to_drop():
+    assert demand.changes({'/a', '/b'}, {'/b', '/d', '/c'}) == (['/c', '/d'], ['/a'])
+    assert demand.changes({'/a'}, {'/a'}) == ([], [])
