@@ -72,7 +72,7 @@ def test_no_obstacles_means_no_contacts():
 @pytest.mark.parametrize('field, value, message', [
     ('max_range', 0.0, 'max_range must be > 0'),
     ('field_of_view_deg', 400.0, r'field_of_view_deg must be in \(0, 360\]'),
-    ('range_resolution', -1.0, 'range_resolution must be >= 0'),
+    ('range_resolution', -1.0, 'range_resolution must be a finite number >= 0'),
 ])
 def test_bad_settings_are_rejected_by_name(field, value, message):
     with pytest.raises(ValueError, match=message):
