@@ -16,9 +16,12 @@ time, measures every step it integrates (issue 13):
 
 Pure: the node feeds it wall times (``time.monotonic()``) and step numbers, and reads
 :meth:`RealtimeHealth.summary` for the run's summary, the progress line and ``/diagnostics``.
+Every sample is kept, so the percentiles are exact, as packed doubles (8 bytes a step per
+series, a quarter of a list of floats: 1.4 MB for a 1-hour run at dt 0.0625, ``bench/bench_soak.py``).
 """
 from __future__ import annotations
 
+from array import array
 from dataclasses import dataclass, field
 from typing import Any, Sequence
 
@@ -30,9 +33,9 @@ _KEEP = 4096
 """States whose publication time is kept (a command answering an older one has no age in ms)."""
 
 
-def percentiles(values: list[float]) -> dict[str, float | None]:
+def percentiles(values: Sequence[float]) -> dict[str, float | None]:
     """``{p50, p99, max}`` of ``values`` (None each when there are none)."""
-    if not values:
+    if not len(values):
         return {'p50': None, 'p99': None, 'max': None}
     a = np.asarray(values, dtype=np.float64)
     p50, p99 = np.percentile(a, [50.0, 99.0])
@@ -44,10 +47,10 @@ class RealtimeHealth:
     """Per-step timing of one realtime run; ``period`` [s] is the wall time per step (dt/rate)."""
 
     period: float
-    lateness: list[float] = field(default_factory=list)           # [s] per integrated step
-    command_age_steps: list[int] = field(default_factory=list)    # per integrated step with a command
-    command_age: list[float] = field(default_factory=list)        # [s] where the answered state is known
-    answer_latency: list[float] = field(default_factory=list)     # [s] state published -> its answer
+    lateness: array[float] = field(default_factory=lambda: array('d'))           # [s] per integrated step
+    command_age_steps: array[float] = field(default_factory=lambda: array('d'))  # per step with a command
+    command_age: array[float] = field(default_factory=lambda: array('d'))        # [s] answered state known
+    answer_latency: array[float] = field(default_factory=lambda: array('d'))     # [s] published -> answer
     held_steps: int = 0
     late_steps: int = 0
     no_command_steps: int = 0
@@ -59,10 +62,10 @@ class RealtimeHealth:
     def published(self, step: int, wall: float) -> None:
         """State ``step`` went out at ``wall`` [s]."""
         self._published[step] = wall
-        if len(self._published) > _KEEP:
-            for old in sorted(self._published)[:len(self._published) - _KEEP]:
-                del self._published[old]
-                self._answered.discard(old)
+        while len(self._published) > _KEEP:  # steps only grow: the first key is the oldest
+            old = next(iter(self._published))
+            del self._published[old]
+            self._answered.discard(old)
 
     def integrated(self, step: int, wall: float, due: float, answered: int | None) -> None:
         """State ``step`` was integrated at ``wall`` [s], due at ``due`` [s], on the command that
@@ -107,13 +110,13 @@ class RealtimeHealth:
     def summary(self) -> dict[str, Any]:
         """The run's ``realtime`` object: ``lateness_ms`` and ``command_age_ms`` as
         ``{p50, p99, max}``, ``command_age_steps`` likewise, and the counts."""
-        def ms(values: list[float]) -> dict[str, float | None]:
+        def ms(values: Sequence[float]) -> dict[str, float | None]:
             return {k: (None if v is None else v * 1e3) for k, v in percentiles(values).items()}
         return {
             'steps': self.steps, 'period_ms': self.period * 1e3,
             'lateness_ms': ms(self.lateness), 'command_age_ms': ms(self.command_age),
             'answer_latency_ms': ms(self.answer_latency),
-            'command_age_steps': percentiles([float(a) for a in self.command_age_steps]),
+            'command_age_steps': percentiles(self.command_age_steps),
             'held_steps': self.held_steps, 'late_steps': self.late_steps,
             'no_command_steps': self.no_command_steps, 'late_commands': self.late_commands,
             'dropped_commands': self.dropped_commands,

@@ -15,6 +15,13 @@ states and the autopilot debug topic, whose ``rudder`` field is the command; wit
 ``require_debug:=false``, for an autopilot without that topic, from the rudder topic),
 ``mission.json`` (outcome) and a ``progress.json`` the launcher shows live.
 
+The trajectory is streamed, so a long run's memory stays flat (issue 13, ``bench/bench_soak.py``):
+rows are appended in stamp order to ``trajectory.csv.part`` as soon as their answers are in (or
+once they are :data:`ROW_WINDOW` steps older than the newest state, with what came), and the
+file is renamed ``trajectory.csv`` at the end. It has the same bytes as
+:func:`~remus_mission.results.write_csv` of the whole table. A run stopped before its end
+leaves the rows written so far in ``trajectory.csv.part``.
+
 Degraded mode (issue 13): a debug vector whose ``nearest_contact`` is NaN answers a state while
 the autopilot holds a lost ping (``contract.LOST_PING_HEIGHT``). The node then reports
 ``degraded`` (``sonar_lost``) on the status topic (``contract.STATUS_KEYS``), writes the
@@ -30,12 +37,13 @@ angles towards the commands by the same law the dynamics applies
 """
 from __future__ import annotations
 
+import csv
 import json
 import math
 import os
 import time
 from pathlib import Path
-from typing import NoReturn
+from typing import IO, Any, NoReturn
 
 import numpy as np
 from rclpy.node import Node
@@ -56,14 +64,20 @@ from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
 from visualization_msgs.msg import MarkerArray
 
-from .results import write_csv
+from .results import INT_COLUMNS
 from .runner import COLUMNS
 from .runner3d import COLUMNS3D, table3d_from_messages
 from .scenario import find_scenario, load_scenario
 
-__all__ = ['MissionNode', 'main', 'write_json_atomic']
+__all__ = ['MissionNode', 'ROW_WINDOW', 'TrajectoryFile', 'main', 'write_json_atomic']
 
 _COL = {name: i for i, name in enumerate(COLUMNS)}
+_DEBUG_COLUMNS = ('psi_oa', 'cte', 'heading_error', 'in_window')
+
+ROW_WINDOW = 4096
+"""Steps a row waits for its answers before it is written without them: far beyond the lockstep
+``lag`` (<= 64) and, in realtime, 12.8 s of wall time at 20x. An answer later than that is
+counted (``late_answers`` in mission.json) and not written, so a run's memory stays bounded."""
 
 
 def write_json_atomic(path: Path, data: object) -> None:
@@ -71,6 +85,32 @@ def write_json_atomic(path: Path, data: object) -> None:
     tmp = path.with_name(path.name + '.tmp')
     tmp.write_text(json.dumps(data), encoding='utf-8')
     os.replace(tmp, path)
+
+
+class TrajectoryFile:
+    """A run CSV written a block of rows at a time, in the bytes of
+    :func:`~remus_mission.results.write_csv` (integer columns as integers, floats by ``repr``),
+    into ``PATH.part``, renamed to ``path`` by :meth:`close`: a reader never sees half a file."""
+
+    def __init__(self, path: Path, columns: tuple[str, ...]) -> None:
+        self.path = path
+        self.part = path.with_name(path.name + '.part')
+        self.is_int = [name in INT_COLUMNS for name in columns]
+        self.fh: IO[str] = open(self.part, 'w', newline='', encoding='utf-8')
+        self.out = csv.writer(self.fh)
+        self.out.writerow(columns)
+
+    def append(self, data: np.ndarray[Any, np.dtype[np.float64]]) -> None:
+        """Rows of ``data``, shape (n, len(columns))."""
+        is_int = self.is_int
+        for row in data:
+            self.out.writerow([str(int(v)) if i and math.isfinite(v) else repr(float(v))
+                               for v, i in zip(row, is_int)])
+        self.fh.flush()  # whole rows on disk: a run killed before its end leaves them in PATH.part
+
+    def close(self) -> None:
+        self.fh.close()
+        os.replace(self.part, self.path)
 
 
 class MissionNode(Node):
@@ -123,10 +163,23 @@ class MissionNode(Node):
         self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
                                                    [o.points for o in self.s.obstacles]))
         self.j = 0
+        # rows not yet written (stamp order) and the answers not yet joined to a written row
         self.rows: dict[int, list[float]] = {}
         self.states3d: dict[int, tuple[float, ...]] = {}
         self.rudders: dict[int, float] = {}
         self.debugs: dict[int, dict[str, float]] = {}
+        self.window_ns = c.stamp_ns(ROW_WINDOW * self.s.dt)
+        self.trajectory: TrajectoryFile | None = None
+        self.flushed_ns = -1  # the newest stamp written
+        self.n_rows = 0  # rows written
+        self.n_missing = 0  # written without a rudder command
+        self.first_missing_t: float | None = None
+        self.n_missing_debug = 0  # written without a debug vector
+        self.debug_seen = False
+        self.unanswered: set[int] = set()  # rows written without an answer, the last 2 windows
+        self.late_answers = 0  # answers that came for those (not in the file)
+        self.degraded_marks: list[tuple[float, str]] = []  # written rows where the reason changed
+        self.degraded_last: tuple[float, str] | None = None  # the last written row's
         self.reached: list[tuple[int, float]] = []
         self.last_ns = -1
         self.outcome: tuple[str, str] | None = None
@@ -212,6 +265,9 @@ class MissionNode(Node):
         except ConvertError as exc:
             self.bad.drop(exc)
             return
+        if ns <= self.flushed_ns:
+            self.late_answer(ns)
+            return
         self.rudders[ns] = delta  # may arrive before its state: different writers, no ordering
 
     def on_debug(self, data: bytes) -> None:
@@ -222,15 +278,26 @@ class MissionNode(Node):
             return
         self.nearest = d['nearest_contact']
         ns = c.stamp_ns(d['t'])
-        self.debugs[ns] = d
-        if self.rudder_sub is None:
-            self.rudders[ns] = d['rudder']
+        self.debug_seen = True
+        if ns <= self.flushed_ns:
+            self.late_answer(ns)
+        else:
+            self.debugs[ns] = d
+            if self.rudder_sub is None:
+                self.rudders[ns] = d['rudder']
         self.on_degraded(ns, d)
+
+    def late_answer(self, ns: int) -> None:
+        """An answer to a row already written: a repeat (a lockstep re-send, a restarted autopilot
+        answering held states) is dropped; the first to a row written without it is counted."""
+        if ns in self.unanswered:
+            self.unanswered.discard(ns)
+            self.late_answers += 1
 
     def on_degraded(self, ns: int, d: dict[str, float]) -> None:
         """A NaN ``nearest_contact``: the answer to ``ns`` held a lost ping (degraded.py)."""
         decision = on_ping(self.s.autopilot.on_sonar_loss, d['nearest_contact'] != d['nearest_contact'])
-        if decision.reason:
+        if decision.reason and ns > self.flushed_ns:
             self.degraded[ns] = decision.reason
         if self.outcome is not None and (self.abort_ns is None or ns > self.abort_ns):
             return
@@ -238,6 +305,9 @@ class MissionNode(Node):
             self.abort_ns = ns
             for k in [k for k in self.rows if k > ns]:  # came before this answer: past the end
                 del self.rows[k]
+            if self.flushed_ns > ns:
+                self.get_logger().warning(f'the abort at t={d["t"]} s came after later rows were written '
+                                          f'(more than {ROW_WINDOW} steps late): trajectory.csv goes on')
             self.t = d['t']
             self.degraded_now = decision.reason
             self.finish('aborted', f"sonar lost at t={d['t']} s (autopilot.on_sonar_loss: abort)")
@@ -256,57 +326,124 @@ class MissionNode(Node):
 
     def poll(self) -> None:
         now = time.monotonic()
-        if self.run_dir is not None and now >= self.next_progress:
-            self.next_progress = now + self.progress_period
+        if now >= self.next_progress:
+            self.write_progress(now)
+        if self.written:
+            return
+        if self.outcome is None:
+            self.write_rows(self.ready_rows())
+            return
+        have_all = self.n_missing == 0 and all(k in self.rudders for k in self.rows) and (
+            not self.debug_seen or (self.n_missing_debug == 0 and all(k in self.debugs for k in self.rows)))
+        if have_all or now - self.finished_at > self.finish_timeout:
+            self.write_outputs()
+
+    def write_progress(self, now: float) -> None:
+        """progress.json, every ``progress_period`` and once with the outcome."""
+        self.next_progress = now + self.progress_period
+        if self.run_dir is not None:
             write_json_atomic(self.run_dir / 'progress.json', {
                 't': self.t, 'wall': now - self.wall0, 'waypoint': self.j, 'waypoints': len(self.track),
                 'nearest_contact': self.nearest if math.isfinite(self.nearest) else None,
                 'state': 'running' if self.outcome is None else self.outcome[0]})
-        if self.outcome is None or self.written:
-            return
-        have_all = all(k in self.rudders for k in self.rows) and (
-            not self.debugs or all(k in self.debugs for k in self.rows))
-        if have_all or now - self.finished_at > self.finish_timeout:
-            self.write_outputs()
 
-    def write_outputs(self) -> None:
-        """Join states, rudder commands and debug values into the runner's columns and write them."""
-        self.written = True
-        order = sorted(self.rows)
-        missing = [k for k in order if k not in self.rudders]
-        if missing:
-            self.get_logger().warning(f'{len(missing)} states have no rudder command answering them '
-                                      f'(first at t={self.rows[missing[0]][0]} s)')
-        if self.run_dir is None:
+    def answered(self, k: int) -> bool:
+        """Row ``k`` has its rudder and, once the debug topic has spoken, its debug vector."""
+        return k in self.rudders and (k in self.debugs or not self.debug_seen)
+
+    def ready_rows(self) -> list[int]:
+        """The oldest rows, in stamp order, up to the first still waiting for its answers
+        (within :data:`ROW_WINDOW` steps of the newest state)."""
+        ready = []
+        for k in self.rows:  # insertion order: states are taken in increasing stamp order
+            if not self.answered(k) and self.last_ns - k <= self.window_ns:
+                break
+            ready.append(k)
+        return ready
+
+    def write_rows(self, order: list[int]) -> None:
+        """Join rows ``order`` (stamp order, the oldest not written) with their answers, append
+        them to the trajectory and forget them."""
+        if not order:
             return
+        data = self.table(order)
+        if self.run_dir is not None:
+            if self.trajectory is None:
+                self.trajectory = TrajectoryFile(self.run_dir / 'trajectory.csv', self.columns)
+            self.trajectory.append(data)
+        for k in order:
+            t = self.rows[k][0]
+            if k not in self.rudders:
+                self.n_missing += 1
+                self.first_missing_t = t if self.first_missing_t is None else self.first_missing_t
+            if k not in self.debugs:
+                self.n_missing_debug += 1
+            if not self.answered(k):
+                self.unanswered.add(k)
+            why = self.degraded.pop(k, '')
+            if why != (self.degraded_last or (0.0, ''))[1]:
+                self.degraded_marks.append((t, why))
+            self.degraded_last = (t, why)
+            del self.rows[k]
+            self.states3d.pop(k, None)
+            self.rudders.pop(k, None)
+            self.debugs.pop(k, None)
+        self.n_rows += len(order)
+        self.flushed_ns = order[-1]
+        for answers in (self.rudders, self.debugs, self.degraded):
+            for k in [k for k in answers if k <= self.flushed_ns]:  # answers to no row taken
+                del answers[k]
+        if self.unanswered:
+            self.unanswered -= {k for k in self.unanswered if k < self.flushed_ns - 2 * self.window_ns}
+
+    def table(self, order: list[int]) -> np.ndarray[Any, np.dtype[np.float64]]:
+        """Rows ``order`` in the runner's columns, shape (len(order), len(columns)): the states
+        joined with the rudder commands and debug values answering them (NaN where none came)."""
         if self.vertical:
             nan3 = [math.nan] * len(c.DEBUG3D_FIELDS)
             debugs = [self.debugs.get(k) for k in order]
-            data = table3d_from_messages(
+            return table3d_from_messages(  # row by row, so a block of rows is the whole table's
                 np.array([self.states3d[k] for k in order], dtype=np.float64).reshape(
                     -1, len(c.STATE_NED3D_FIELDS)),
                 np.array([nan3 if d is None or len(d) != len(nan3) else [d[n] for n in c.DEBUG3D_FIELDS]
                           for d in debugs], dtype=np.float64).reshape(-1, len(nan3)),
                 self.s.vehicle.fins, self.s.dt)
-        else:
-            data = np.array([self.rows[k] for k in order], dtype=np.float64).reshape(-1, len(COLUMNS))
-            for i, k in enumerate(order):
-                data[i, _COL['rudder']] = self.rudders.get(k, math.nan)
-                d = self.debugs.get(k)
-                if d is not None:
-                    for name in ('psi_oa', 'cte', 'heading_error', 'in_window'):
-                        data[i, _COL[name]] = d[name]
-        write_csv(self.run_dir / 'trajectory.csv', data, self.columns)
+        data = np.array([self.rows[k] for k in order], dtype=np.float64).reshape(-1, len(COLUMNS))
+        for i, k in enumerate(order):
+            data[i, _COL['rudder']] = self.rudders.get(k, math.nan)
+            d = self.debugs.get(k)
+            if d is not None:
+                for name in _DEBUG_COLUMNS:
+                    data[i, _COL[name]] = d[name]
+        return data
+
+    def write_outputs(self) -> None:
+        """Write the rows still held, close the trajectory and write mission.json."""
+        self.written = True
+        self.write_rows(list(self.rows))
+        if self.n_missing:
+            self.get_logger().warning(f'{self.n_missing} states have no rudder command answering them '
+                                      f'(first at t={self.first_missing_t} s)')
+        if self.late_answers:
+            self.get_logger().warning(f'{self.late_answers} answers came more than {ROW_WINDOW} steps '
+                                      'after their state and are not in trajectory.csv')
+        if self.run_dir is None:
+            return
+        if self.trajectory is None:
+            self.trajectory = TrajectoryFile(self.run_dir / 'trajectory.csv', self.columns)
+        self.trajectory.close()
+        self.write_progress(time.monotonic())
         state, reason = self.outcome or ('aborted', '')
-        times = [self.rows[k][0] for k in order]
-        degraded = degraded_intervals(times, [self.degraded.get(k, '') for k in order]) if order else []
+        marks = self.degraded_marks + ([self.degraded_last] if self.degraded_last is not None else [])
+        degraded = degraded_intervals([t for t, _ in marks], [why for _, why in marks]) if marks else []
         write_json_atomic(self.run_dir / 'mission.json', {
             'state': state, 'reason': reason, 'completed': state == 'complete',
             'reached': [[j, t] for j, t in self.reached if self.abort_ns is None or
                         c.stamp_ns(t) <= self.abort_ns],
-            'degraded': degraded, 'states': len(order),
-            'missing_rudder': len(missing), 'debug': bool(self.debugs),
-            'missing_debug': sum(1 for k in order if k not in self.debugs) if self.debugs else None})
+            'degraded': degraded, 'states': self.n_rows,
+            'missing_rudder': self.n_missing, 'debug': self.debug_seen,
+            'missing_debug': self.n_missing_debug if self.debug_seen else None,
+            **({'late_answers': self.late_answers} if self.late_answers else {})})
 
     def poll_timeout(self) -> float:
         """0.1 s; 5 ms between the mission's end and its files written, which the launcher

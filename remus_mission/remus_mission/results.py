@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import csv
 import math
+from array import array
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -87,17 +88,24 @@ def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] 
 
 
 def read_csv(path: Path) -> dict[str, npt.NDArray[np.float64]]:
-    """Read a run CSV into named columns; raises ValueError naming the file on bad content."""
+    """Read a run CSV into named columns; raises ValueError naming the file on bad content.
+    Rows are parsed one at a time into packed doubles (8 bytes a value), so a 10-hour run's
+    trajectory does not become millions of Python strings first (bench/bench_soak.py)."""
+    values = array('d')
     with open(path, newline='', encoding='utf-8') as fh:
-        rows = list(csv.reader(fh))
-    if not rows or rows[0][:9] != list(COLUMNS[:9]):
-        raise ValueError(f'{path}: not a remus-sim run CSV (expected a header starting '
-                         f"{','.join(COLUMNS[:9])})")
-    header = rows[0]
-    try:
-        data = np.array([[float(v) for v in r] for r in rows[1:]], dtype=np.float64).reshape(-1, len(header))
-    except ValueError as exc:
-        raise ValueError(f'{path}: bad number in the data rows ({exc})') from None
+        reader = csv.reader(fh)
+        header = next(reader, [])
+        if header[:9] != list(COLUMNS[:9]):
+            raise ValueError(f'{path}: not a remus-sim run CSV (expected a header starting '
+                             f"{','.join(COLUMNS[:9])})")
+        try:
+            for row in reader:
+                if len(row) != len(header):
+                    raise ValueError(f'a row of {len(row)} fields under a header of {len(header)}')
+                values.extend(map(float, row))
+        except ValueError as exc:
+            raise ValueError(f'{path}: bad number in the data rows ({exc})') from None
+    data = np.frombuffer(values, dtype=np.float64).reshape(-1, len(header))
     return {name: data[:, i] for i, name in enumerate(header)}
 
 

@@ -23,7 +23,7 @@ from sensor_msgs.msg import JointState
 import remus_msgs_py.contract as c
 from remus_msgs_py import tf
 from remus_msgs_py.ros.convert import state_from_ned_cdr
-from remus_mission.recording.bag import BagWriter, bag_info, iter_raw
+from remus_mission.recording.bag import BagWriter, bag_info, iter_raw, parse_offered_qos
 from remus_mission.recording.bag.metadata import remus_version
 from remus_mission.recording.recorder import read_array_t
 from remus_mission.results import read_csv
@@ -347,13 +347,15 @@ def test_a_bag_of_foreign_topics_plays_what_it_can_and_says_what_it_skipped(tmp_
 @pytest.fixture(scope='module')
 def damaged(tmp_path_factory, lockstep_run) -> dict[str, Path]:
     tmp = tmp_path_factory.mktemp('damaged')
-    data = (lockstep_run / 'run.mcap').read_bytes()
+    # the run's messages rewritten in 16 KiB chunks: the short run fits one 768 KiB chunk
+    chunked = _rechunked(lockstep_run / 'run.mcap', tmp / 'chunked.mcap', 16384)
+    data = chunked.read_bytes()
     truncated, corrupt = tmp / 'truncated.mcap', tmp / 'corrupt.mcap'
     truncated.write_bytes(data[:len(data) * 2 // 3])
-    info = bag_info(lockstep_run / 'run.mcap')
+    info = bag_info(chunked)
     assert info.chunk_count >= 4
     middle = bytearray(data)
-    with open(lockstep_run / 'run.mcap', 'rb') as f:  # flip bytes inside the second chunk
+    with open(chunked, 'rb') as f:  # flip bytes inside the second chunk
         from mcap.reader import make_reader
         summary = make_reader(f).get_summary()
         second = sorted(summary.chunk_indexes, key=lambda i: i.chunk_start_offset)[1]
@@ -361,6 +363,18 @@ def damaged(tmp_path_factory, lockstep_run) -> dict[str, Path]:
     middle[at:at + 8] = bytes(b ^ 0xFF for b in middle[at:at + 8])
     corrupt.write_bytes(bytes(middle))
     return {'missing': tmp / 'missing.mcap', 'truncated': truncated, 'corrupt': corrupt}
+
+
+def _rechunked(src: Path, dst: Path, chunk_size: int) -> Path:
+    """``src``'s topics and messages written again by the project's writer in ``chunk_size``
+    chunks (the scenario kept)."""
+    info = bag_info(src)
+    with BagWriter(dst, scenario_yaml=info.scenario, chunk_size=chunk_size) as writer:
+        for t in info.topics:
+            writer.add_topic(t.name, t.type_name, parse_offered_qos(t.qos_yaml) if t.qos_yaml else ())
+        for m in iter_raw(src):
+            writer.write(m.topic, m.data, m.log_time_ns, m.publish_time_ns)
+    return dst
 
 
 @pytest.mark.parametrize('kind, says', [

@@ -90,8 +90,8 @@ class RecorderParams:
     ``output`` is the MCAP file (replaced only with ``overwrite``); a topic is recorded when it is
     in ``topics`` or matches ``regex`` (``re.fullmatch``), and does not match ``exclude``.
     ``scenario_file`` (YAML) is stored verbatim in the bag's ``remus_sim`` record.
-    ``flush_period`` [s, wall] bounds what a SIGKILL can lose (a chunk is also closed per second
-    of log time); ``chunk_size`` [bytes] and ``compression`` are passed to the bag writer.
+    ``flush_period`` [s, wall] bounds what a SIGKILL can lose (a chunk is closed then, or at
+    ``chunk_size`` [bytes]); ``chunk_size`` and ``compression`` are passed to the bag writer.
     ``drain_quiet`` [s] is how long the recorder must see nothing new after a stop request
     before it closes the file (bounded by ``drain_timeout`` [s]).
     """

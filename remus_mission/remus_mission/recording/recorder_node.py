@@ -155,6 +155,9 @@ class Recorder(Node):
         self._writer = BagWriter(
             p.output, scenario_yaml=scenario, overwrite=p.overwrite, chunk_size=p.chunk_size,
             compression=p.compression,
+            flush_interval_ns=None,  # chunks close at chunk_size and every flush_period (wall),
+            # not per second of log time: a lockstep run's simulated seconds made ~4 KB chunks,
+            # each ~1 KB of index the writer holds to the end (bench/bench_soak.py)
             extra_metadata={'recorder': NODE_NAME, 'lockstep_participant': p.lockstep.name,
                             'clock': 'sim' if self._sim_time else 'system'})
         self._feeds: list[_Feed] = []
