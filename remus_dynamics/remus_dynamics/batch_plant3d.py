@@ -8,7 +8,9 @@ Batch twins of :func:`.plant3d.fin_angles` (fins), the speed schedule of
   :class:`.plant3d.Vehicle3D` (its memoised steppers, so the very numbers the scalar step
   multiplies with) and cached per (vehicle, step);
 * :func:`batch_advance3d` steps steering (:mod:`.batch`), diving and surge (:mod:`.batch_diving`)
-  under the applied fins and the feed-forward thrust of the speed command.
+  under the applied fins and the feed-forward thrust of the speed command (under 'exact', on
+  the schedule's numbers stacked by column: a few operations on (rows, n) arrays, not dozens
+  on (n,) ones).
 
 numpy's transcendental functions may differ from ``math``'s in the last bit, so a batch run
 follows the scalar one to round-off, not bit for bit.
@@ -31,8 +33,8 @@ from .params import FinsParams
 from .plant3d import SPEED_STEP, Vehicle3D
 from .surge import speed_schedule
 
-__all__ = ['BatchSchedule', 'ScheduleTable', 'SurgeMemo', 'batch_advance3d', 'batch_fin_angles',
-           'batch_surge_step', 'batch_thrust_for_speed', 'schedule_keys']
+__all__ = ['Advanced3D', 'BatchSchedule', 'ScheduleTable', 'SurgeMemo', 'batch_advance3d',
+           'batch_fin_angles', 'batch_surge_step', 'batch_thrust_for_speed', 'schedule_keys']
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -42,17 +44,34 @@ _ZOH = 24       # BatchZoh: full (12) then half (12)
 _DIVING = 9     # BatchDiving's fields
 _DIVING_ZOH = 20
 WIDTH = _STEERING + _ZOH + _DIVING + _DIVING_ZOH
+_FULL, _HALF = _STEERING, _STEERING + 12
+_STEERING_GAIN = tuple(base + k for col in range(4) for base, row in
+                       ((_HALF, 0), (_FULL, 0), (_FULL, 1), (_HALF, 2), (_FULL, 2))
+                       for k in ((3 * row + col,) if col < 3 else (9 + row,)))
+"""Table columns of :attr:`BatchSchedule.steering_gain`, column by column (:func:`.batch._apply`'s
+coefficients: row k of the 3x3 matrix at 3k..3k+2, the rudder's at 9 + k)."""
+_DIVING_GAIN = tuple(_STEERING + _ZOH + _DIVING + (4 * row + col if col < 4 else 16 + row)
+                     for col in range(5) for row in range(4))
+"""Table columns of :attr:`BatchSchedule.diving_gain` (:func:`.diving.diving_zoh`'s layout:
+the 4x4 matrix row by row, then the stern plane's column)."""
 
 
 class BatchSchedule(NamedTuple):
     """The scheduled models of n runs, each field shape (n,): ``steering`` (current included),
     ``zoh`` the exact steering stepper's numbers (None unless 'exact'), ``diving`` and
-    ``diving_zoh`` (None unless the diving stepper is 'exact')."""
+    ``diving_zoh`` (None unless the diving stepper is 'exact').
+
+    Under 'exact' the same numbers also come stacked by column, so that a step is a few
+    operations on (rows, n) arrays: ``steering_gain`` (4, 5, n), the columns (v, r, psi,
+    delta_r) of the rows v_half, v, r, psi_half, psi; ``diving_gain`` (5, 4, n), the columns
+    (w, q, theta, z, delta_s) of the rows w, q, theta, z."""
 
     steering: BatchSteering
     zoh: BatchZoh | None
     diving: BatchDiving
     diving_zoh: tuple[FloatArray, ...] | None
+    steering_gain: FloatArray | None = None
+    diving_gain: FloatArray | None = None
 
 
 def schedule_keys(u: FloatArray, speed: FloatArray) -> IntArray:
@@ -105,8 +124,14 @@ class ScheduleTable:
         exact = self.integrator == 'exact'
         a, b = _STEERING, _STEERING + _ZOH
         zoh = BatchZoh(tuple(c[a:a + 12]), tuple(c[a + 12:b])) if exact else None
+        n = len(self.table)
         return BatchSchedule(BatchSteering(*c[:a]), zoh, BatchDiving(*c[b:b + _DIVING]),
-                             tuple(c[b + _DIVING:]) if exact else None)
+                             tuple(c[b + _DIVING:]) if exact else None,
+                             self._gain(_STEERING_GAIN, (4, 5, n)) if exact else None,
+                             self._gain(_DIVING_GAIN, (5, 4, n)) if exact else None)
+
+    def _gain(self, columns: tuple[int, ...], shape: tuple[int, int, int]) -> FloatArray:
+        return np.ascontiguousarray(self.table[:, list(columns)].T).reshape(shape)
 
     def _row(self, vehicle: int, key: int) -> FloatArray:
         row = self._rows.get((vehicle, key))
@@ -158,8 +183,8 @@ def batch_advance3d(steering: BatchStepper, diving: BatchDivingStepper, dt: floa
                     x: BatchState, memory: BatchState, xd: BatchDivingState, u: FloatArray,
                     rudder: FloatArray, stern: FloatArray, speed_command: FloatArray,
                     schedule: BatchSchedule, surge: BatchSurge, *, substeps: int = 1,
-                    start_speed: FloatArray | None = None, memo: 'SurgeMemo | None' = None
-                    ) -> tuple[BatchState, BatchState, BatchDivingState, FloatArray, 'SurgeMemo']:
+                    start_speed: FloatArray | None = None, memo: 'SurgeMemo | None' = None,
+                    kinematics: 'Kinematics | None' = None) -> 'Advanced3D':
     """:func:`.plant3d.advance3d` per run: ``(x, memory, xd, u)`` one step on under the applied
     ``rudder`` and ``stern`` [rad] and the ``speed_command`` [m/s]; ``schedule`` holds the
     models of the steps the runs' current surge ``u`` is on (:meth:`ScheduleTable.schedule`);
@@ -169,16 +194,43 @@ def batch_advance3d(steering: BatchStepper, diving: BatchDivingStepper, dt: floa
     kinematics at the start of the step. The scalar :class:`.integrators.ExactStepper` reuses
     the kinematics its predecessor computed at the end of the last step, which after a change of
     schedule step were taken at the previous step's speed; pass that speed to follow it.
+    ``kinematics`` (exact steering only) those very kinematics, as the last step returned them
+    (None: computed), so that they are computed once, as the scalar stepper does. Under 'exact'
+    the schedule's stacked numbers step steering and diving here (``steering`` and ``diving``
+    are then not called): the same products and sums, in the same order, as their batch steppers.
     """
-    if schedule.zoh is not None and start_speed is not None:
-        x = _exact_steering(x, rudder, schedule.steering, schedule.zoh, dt / substeps, substeps,
-                            start_speed)
+    end = None
+    if schedule.steering_gain is not None and start_speed is not None:
+        x, end = _exact_steering(x, rudder, schedule.steering, schedule.steering_gain,
+                                 dt / substeps, substeps, start_speed, kinematics)
     else:
         x, memory = steering(x, memory, rudder, schedule.steering, schedule.zoh)
-    xd = diving(xd, stern, schedule.diving, schedule.diving_zoh)
+    if schedule.diving_gain is not None:  # the exact diving step: x' = Phi x + Gamma delta_s
+        g = schedule.diving_gain  # term by term, in the order of the scalar step
+        xd = BatchDivingState(*(g[0] * xd.w + g[1] * xd.q + g[2] * xd.theta + g[3] * xd.z
+                                + g[4] * stern))
+    else:
+        xd = diving(xd, stern, schedule.diving, schedule.diving_zoh)
     u_next, memo = batch_surge_step(u, speed_command, dt, surge,
                                     SurgeMemo.start(len(u)) if memo is None else memo)
-    return x, memory, xd, u_next, memo
+    return Advanced3D(x, memory, xd, u_next, memo, end)
+
+
+Kinematics = tuple[FloatArray, FloatArray]
+"""Velocity over ground (north, east) [m/s] per run, shape (n,)."""
+
+
+class Advanced3D(NamedTuple):
+    """What :func:`batch_advance3d` returns: the steering state and its ``memory``, the diving
+    state ``xd``, the surge ``u`` [m/s], the surge ``memo`` and the steering ``kinematics`` at
+    the end of the step (exact steering; None otherwise)."""
+
+    x: BatchState
+    memory: BatchState
+    xd: BatchDivingState
+    u: FloatArray
+    memo: 'SurgeMemo'
+    kinematics: Kinematics | None
 
 
 class SurgeMemo(NamedTuple):
@@ -200,9 +252,10 @@ def batch_surge_step(u: FloatArray, speed_command: FloatArray, dt: float, surge:
     """The surge [m/s] after ``dt`` [s] under the feed-forward thrust of ``speed_command``, as
     :func:`.plant3d.advance3d` takes it: the same inputs as the last step give its result again
     (a run holding its speed costs nothing), the others :func:`.batch_diving.batch_surge_exact`."""
-    changed = np.flatnonzero((u != memo.u) | (speed_command != memo.command))
-    if changed.size == 0:
+    differs = (u != memo.u) | (speed_command != memo.command)
+    if not differs.any():
         return memo.u_next, memo
+    changed = differs.nonzero()[0]
     u_next = memo.u_next.copy()
     part = BatchSurge(surge.c[changed], surge.mass[changed])
     u_next[changed] = batch_surge_exact(u[changed],
@@ -211,21 +264,20 @@ def batch_surge_step(u: FloatArray, speed_command: FloatArray, dt: float, surge:
     return u_next, SurgeMemo(u, speed_command, u_next)
 
 
-def _exact_steering(x: BatchState, delta: FloatArray, m: BatchSteering, zoh: BatchZoh, h: float,
-                    substeps: int, start_speed: FloatArray) -> BatchState:
-    """The exact steering step of :mod:`.batch` with the first kinematics at ``start_speed``."""
-    full, half = zoh
+def _exact_steering(x: BatchState, delta: FloatArray, m: BatchSteering, gain: FloatArray,
+                    h: float, substeps: int, start_speed: FloatArray, start: Kinematics | None
+                    ) -> tuple[BatchState, Kinematics]:
+    """The exact steering step of :mod:`.batch` with the first kinematics at ``start_speed``
+    (``start`` if given), and the last kinematics. ``gain`` is
+    :attr:`BatchSchedule.steering_gain`: the half and full steps' states come together,
+    term by term over its columns, in the order of :func:`.batch._apply`."""
     north, east, psi, v, r = x
-    n0, e0 = batch_kinematics(psi, v, m._replace(speed=start_speed))
+    n0, e0 = batch_kinematics(psi, v, m._replace(speed=start_speed)) if start is None else start
     for _ in range(substeps):
-        v_h = half[0] * v + half[1] * r + half[2] * psi + half[9] * delta
-        psi_h = half[6] * v + half[7] * r + half[8] * psi + half[11] * delta
-        nh, eh = batch_kinematics(psi_h, v_h, m)
-        v, r, psi = (full[0] * v + full[1] * r + full[2] * psi + full[9] * delta,
-                     full[3] * v + full[4] * r + full[5] * psi + full[10] * delta,
-                     full[6] * v + full[7] * r + full[8] * psi + full[11] * delta)
-        n1, e1 = batch_kinematics(psi, v, m)
+        step = gain[0] * v + gain[1] * r + gain[2] * psi + gain[3] * delta  # v_h, v, r, psi_h, psi
+        v, r, psi = step[1], step[2], step[4]
+        (nh, n1), (eh, e1) = batch_kinematics(step[3:], step[:2], m)  # at half and full step
         north = north + h / 6.0 * (n0 + 4.0 * nh + n1)  # Thesis eq. 17, Simpson's rule
         east = east + h / 6.0 * (e0 + 4.0 * eh + e1)  # Thesis eq. 18, Simpson's rule
         n0, e0 = n1, e1
-    return BatchState(north, east, psi, v, r)
+    return BatchState(north, east, psi, v, r), (n0, e0)

@@ -92,8 +92,10 @@ def batch_ping_3d(sonar: Sonar3D, north: FloatArray, east: FloatArray, depth: Fl
     reach = (np.full(n, sonar.max_range) if max_range is None
              else np.minimum(max_range, sonar.max_range))
     th = np.zeros(n) if pitch is None else np.asarray(pitch, dtype=np.float64)
-    trig = tuple(np.array([f(a) for a in angles]) for f, angles in
-                 ((math.cos, psi), (math.sin, psi), (math.cos, th), (math.sin, th)))
+    # the pose's trigonometry only where it is used: a pitched ping or the seabed's beams
+    trig = (tuple(np.array([f(a) for a in angles]) for f, angles in
+                  ((math.cos, psi), (math.sin, psi), (math.cos, th), (math.sin, th)))
+            if pitch is not None or sonar.seabed is not None else ())
     if pairs is None:
         k = len(sonar.depth)
         pairs = (np.repeat(np.arange(n, dtype=np.intp), k), np.tile(np.arange(k, dtype=np.intp), n))

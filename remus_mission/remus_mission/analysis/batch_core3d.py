@@ -17,11 +17,15 @@ its home, the batch form beside the scalar one, in runner3d's step order:
 
 A run follows ``run3d`` of the same Simulation3D to round-off (numpy's SIMD transcendental
 functions may differ from ``math``'s in the last bit), and never depends on its fleet mates.
+Work that cannot change a number is skipped: the pairs' offsets are taken once a step for the
+hull clearance and the ping (which drops the pairs out of reach first), the vertical term and
+the slow-down when off in every run, the depth laws rebuilt only when a leg changes, the speed
+schedule only when the surge changes. Cost: docs/performance.md, "3-D batch".
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 import numpy.typing as npt
@@ -109,11 +113,14 @@ def simulate_fleet3d(fleet: Fleet3D, *, margin: float = 5.0, record: bool = Fals
     p = {k: v.copy() for k, v in fleet.values.items()}
     tracks = {k: v.copy() for k, v in fleet.track.items()}
     legs = fleet.legs.copy()
+    last_leg = legs - 1
     pts = _points(fleet)
     x = _initial(fleet, p, tracks)
     met = RunningMetrics.start(n)
     met3 = RunningMetrics3D.start(n, int(legs.max()))
     controller, avoidance, vertical, surge = _laws(p)
+    flags = _Flags.of(p)
+    leg_laws = _LegLaws.of(x)
     table = ScheduleTable(fleet.vehicles, fleet.vehicle, st.integrator)
     schedule = table.schedule()
     steer = make_batch_stepper(st.integrator, st.dt, substeps=st.substeps)
@@ -121,8 +128,10 @@ def simulate_fleet3d(fleet: Fleet3D, *, margin: float = 5.0, record: bool = Fals
                                      st.dt, substeps=st.substeps)
     sonar, open_water, seabed, reach = fleet.sonar, fleet.open_water, fleet.sonar.seabed, st.reach
     out = _Outputs(n, int(legs.max()), st.dt, seabed is not None)
-    pairs: tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]] | None = None
+    pairs: _Pairs | None = None
     held = _NO_CONTACTS
+    u_scheduled: FloatArray | None = None  # the surge array the schedule was last updated with
+    kinematics: tuple[FloatArray, FloatArray] | None = None  # exact steering's, end of last step
     next_ping = 0.0
     rows: list[tuple[npt.NDArray[np.intp], FloatArray]] = []
     margin2 = margin * margin
@@ -130,31 +139,30 @@ def simulate_fleet3d(fleet: Fleet3D, *, margin: float = 5.0, record: bool = Fals
         t = i * st.dt
         north, east, z = x['north'], x['east'], x['z']
         moved2 = (north - x['cull_north']) ** 2 + (east - x['cull_east']) ** 2
-        if pairs is None or bool(np.any(moved2 > margin2)):
+        if pairs is None or (moved2 > margin2).any():
             pairs, met3 = _cull(x, pts, reach + margin, met3)
-        run, point = pairs
+        run = pairs.run
+        dn, de, dd, dist2 = pairs.offsets(north, east, z)
         axis = body_axis(x['psi'], x['theta'])
-        met3 = pair_hull_clearance(met3, run, sonar.planar.grid.north[point] - north[run],
-                                   sonar.planar.grid.east[point] - east[run],
-                                   sonar.depth[point] - z[run], axis, p['hull_length'],
-                                   p['hull_diameter'])
+        met3 = pair_hull_clearance(met3, run, dn, de, dd, axis, p['hull_length'],
+                                   p['hull_diameter'], dist2=dist2, hull_reach=flags.hull_reach)
         floor = batch_seabed_depth(seabed, north, east)
         altitude = floor - z  # NaN: unknown
         if t >= next_ping:
             held = batch_gated_ping(sonar, open_water, reach, north, east, z, x['psi'],
-                                    x['theta'], pairs)
-            obstacle = held.point >= 0
+                                    x['theta'], (run, pairs.point), dist2=dist2)
+            seen = _obstacle_contacts(held)
             x['psi_oa_raw'], x['in_window_raw'] = batch_avoidance_term(
-                avoidance, len(north), held.run[obstacle], held.range[obstacle],
-                held.bearing[obstacle], inclusive=st.threshold_inclusive,
+                avoidance, len(north), seen.run, seen.range, seen.bearing,
+                inclusive=st.threshold_inclusive,
                 appendix_increase_weight=st.appendix_increase_weight)
             next_ping = t + st.sonar.ping_period
-        step = _autopilot3d(st, x, p, controller, vertical, held, altitude)
+        step = _autopilot3d(st, x, p, controller, vertical, leg_laws, flags, held, altitude)
         rudder, stern, reached = step['rudder'], step['stern_plane'], step['reached']
         rudder_applied, stern_applied = batch_fin_angles(st.fins, st.dt, x['rudder_applied'],
                                                          x['stern_applied'], rudder, stern)
         running = x['running']
-        last = reached & (x['j'] == legs - 1)
+        last = reached & (x['j'] == last_leg)
         x['complete_now'] = last
         met = accumulate(met, rudder, step['psi_oa'], north, east, x['prev_north'],
                          x['prev_east'], reached, p['saturation_limit'])
@@ -169,77 +177,91 @@ def simulate_fleet3d(fleet: Fleet3D, *, margin: float = 5.0, record: bool = Fals
                 step['z_oa'], stern, stern_applied, rudder_applied, step['speed_command'],
                 step['decision'], step['guarded'], step['sigma']])
             rows.append((x['ids'][running], block[running]))
-        done = running & (last | (i == st.steps))
-        if np.any(done):
-            out.finish(x, met, met3, np.flatnonzero(done), t, i + 1)
+        done = running if i == st.steps else running & last
+        shrink = False
+        if done.any():
+            out.finish(x, met, met3, done.nonzero()[0], t, i + 1)
             running = x['running'] = running & ~done
-            if not np.any(running):
+            alive = np.count_nonzero(running)
+            if alive == 0:
                 break
+            shrink = bool(alive < compact_below * len(running))
         if i == st.steps:
             break
         advance = reached & ~last & running
-        if np.any(advance):
+        if advance.any():
             _next_leg(x, tracks, advance)
+            leg_laws = _LegLaws.of(x)
         x['decision'], x['z_prev'] = step['decision'], step['z_command']
         x['prev_north'], x['prev_east'] = north, east
-        if table.update(x['u']):
-            schedule = table.schedule()
-        state, lag, xd, x['u'], memo = batch_advance3d(
+        if x['u'] is not u_scheduled:  # the surge step hands back its last array when it holds
+            u_scheduled = x['u']
+            if table.update(u_scheduled):
+                schedule = table.schedule()
+        state, lag, xd, x['u'], memo, kinematics = batch_advance3d(
             steer, dive, st.dt, BatchState(*(x[k] for k in _STATE)),
             BatchState(*(x[k] for k in _LAG)), BatchDivingState(*(x[k] for k in _DIVE)),
             x['u'], rudder_applied, stern_applied, step['speed_command'], schedule, surge,
             substeps=st.substeps, start_speed=x['kinematics_speed'],
-            memo=SurgeMemo(*(x[k] for k in _MEMO)))
+            memo=SurgeMemo(*(x[k] for k in _MEMO)), kinematics=kinematics)
         x.update(zip(_MEMO, memo))
         x['kinematics_speed'] = schedule.steering.speed
         x.update(zip(_STATE, state))
         x.update(zip(_LAG, lag))
         x.update(zip(_DIVE, xd))
         x['rudder_applied'], x['stern_applied'] = rudder_applied, stern_applied
-        if np.count_nonzero(running) < compact_below * len(running):
-            keep = np.flatnonzero(running)
+        if shrink:
+            keep = running.nonzero()[0]
             x = {k: v[keep] for k, v in x.items()}
             p = {k: v[keep] for k, v in p.items()}
             tracks = {k: v[keep] for k, v in tracks.items()}
             legs, pts = legs[keep], {k: v[keep] for k, v in pts.items()}
+            last_leg = legs - 1
             met, met3, table = met.take(keep), met3.take(keep), table.take(keep)
             schedule = table.schedule()
             controller, avoidance, vertical, surge = _laws(p)
+            flags = _Flags.of(p)
+            leg_laws = _LegLaws.of(x)
             held = _keep_contacts(held, keep, len(running))
+            kinematics = None if kinematics is None else (kinematics[0][keep], kinematics[1][keep])
             pairs = None
     return out.result(_assemble(rows, n) if record else None)
 
 
 def _autopilot3d(st: Structure3D, x: _Arrays, p: dict[str, FloatArray], controller: BatchController,
-                 vertical: BatchVertical, held: PairContacts3D, altitude: FloatArray
-                 ) -> dict[str, npt.NDArray[Any]]:
-    """step3d for every run (module docstring, item 2), from the held contacts of the last ping."""
+                 vertical: BatchVertical, legs: '_LegLaws', flags: '_Flags', held: PairContacts3D,
+                 altitude: FloatArray) -> dict[str, npt.NDArray[Any]]:
+    """step3d for every run (module docstring, item 2), from the held contacts of the last ping;
+    ``legs`` the current legs' depth laws."""
     z, theta = x['z'], x['theta']
     to_go, distance, cte = batch_line_of_sight(
         x['north'], x['east'], x['wn'], x['we'], x['leg_n'], x['leg_e'], x['length'],
         x['leg_angle'], cross_track=st.cross_track)
     reached = batch_waypoint_reached(distance, to_go, x['wr'], p['look_ahead'])
-    z_cmd = batch_depth_command(z, altitude, x['depth'], x['altitude'], x['z_prev'])
-    if np.any(vertical.enabled != 0.0):
+    z_cmd = (x['depth'] if legs.depth_mode  # every leg holds a depth: that depth is z_com
+             else batch_depth_command(z, altitude, x['depth'], x['altitude'], x['z_prev']))
+    depth = legs.depth
+    if flags.vertical:
         elevation = batch_level_elevation(held.elevation, held.bearing, theta[held.run])
         z_oa, count, z_top, shortfall = batch_vertical_avoidance_term(
             vertical, len(z), held.run, held.range, held.bearing, elevation, z, altitude,
             inclusive=st.vertical_inclusive)
-    else:  # what the term gives when off, without computing it (as step3d)
-        z_oa, count = np.zeros(len(z)), np.zeros(len(z))
-        z_top, shortfall = np.full(len(z), np.inf), np.full(len(z), -np.inf)
-    decision = batch_over_or_around(vertical, count, z_top, shortfall, x['decision'])
-    psi_oa, z_oa = batch_resolve_avoidance(vertical, decision, x['psi_oa_raw'], z_oa, z_top, z_cmd)
+        decision = batch_over_or_around(vertical, count, z_top, shortfall, x['decision'])
+        psi_oa, z_oa = batch_resolve_avoidance(vertical, decision, x['psi_oa_raw'], z_oa, z_top,
+                                               z_cmd)
+    else:  # the term off in every run: nothing in its window, so no decision (as step3d)
+        decision = np.zeros(len(z), dtype=np.intp)
+        psi_oa, z_oa = x['psi_oa_raw'], np.zeros(len(z))
     stepped_again = psi_oa != x['psi_oa_raw']  # over dropped a turn: the planar step without contacts
     in_window = np.where(stepped_again, 0.0, x['in_window_raw'])
     err = batch_heading_error(x['psi_track'], x['psi'], cte, p['look_ahead'], psi_oa,
                               wrap=st.heading_wrap)
     rudder = batch_rudder(controller, x['r'], err)
-    depth = BatchDepth(*(x[k] for k in BatchDepth._fields))
     z_com, guarded = batch_guard_depth(depth, z_cmd + z_oa, z, altitude)
     stern, sigma = batch_stern_plane(depth, x['w'], x['q'], theta, z, z_com)
-    speed = batch_avoidance_speed(x['speed'], psi_oa, z_oa, p['speed_enabled'], p['slow_fraction'],
-                                  p['full_psi_oa'], p['full_z_oa'])
+    speed = (batch_avoidance_speed(x['speed'], psi_oa, z_oa, p['speed_enabled'],
+                                   p['slow_fraction'], p['full_psi_oa'], p['full_z_oa'])
+             if flags.speed else x['speed'])  # off in every run: the leg's cruise speed
     return {'rudder': rudder, 'psi_oa': psi_oa, 'heading_error': err, 'cte': cte,
             'in_window': in_window, 'reached': reached, 'z_command': z_cmd, 'z_oa': z_oa,
             'depth_command': z_com, 'guarded': guarded, 'stern_plane': stern, 'sigma': sigma,
@@ -304,8 +326,56 @@ def _points(fleet: Fleet3D) -> dict[str, npt.NDArray[Any]]:
     return out
 
 
+class _LegLaws(NamedTuple):
+    """The current legs' depth laws and whether every run's leg is in depth mode (a finite
+    depth command); rebuilt when a run changes leg and after a compaction."""
+
+    depth: BatchDepth
+    depth_mode: bool
+
+    @staticmethod
+    def of(x: _Arrays) -> '_LegLaws':
+        return _LegLaws(BatchDepth(*(x[k] for k in BatchDepth._fields)),
+                        not np.isnan(x['depth']).any())
+
+
+class _Flags(NamedTuple):
+    """Per-fleet facts of the per-run parameters, rebuilt with them after a compaction:
+    whether any run has vertical avoidance or the avoidance slow-down on, and each run's
+    hull reach |(L/2, D/2)| [m]."""
+
+    vertical: bool
+    speed: bool
+    hull_reach: FloatArray
+
+    @staticmethod
+    def of(p: dict[str, FloatArray]) -> '_Flags':
+        return _Flags(bool(np.any(p['v_enabled'] != 0.0)), bool(np.any(p['speed_enabled'] != 0.0)),
+                      np.hypot(0.5 * p['hull_length'], 0.5 * p['hull_diameter']))
+
+
+class _Pairs(NamedTuple):
+    """The candidate (run, point) pairs of a cull, sorted by run then point, with the points'
+    NED coordinates [m] gathered once per cull."""
+
+    run: npt.NDArray[np.intp]
+    point: npt.NDArray[np.intp]
+    north: FloatArray
+    east: FloatArray
+    depth: FloatArray
+
+    def offsets(self, north: FloatArray, east: FloatArray, z: FloatArray
+                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Point minus vehicle (north, east, depth) [m] and the squared 3-D distance [m^2], as
+        the 3-D ping takes them."""
+        dn = self.north - north[self.run]
+        de = self.east - east[self.run]
+        dd = self.depth - z[self.run]
+        return dn, de, dd, (dn * dn + de * de) + dd * dd
+
+
 def _cull(x: _Arrays, pts: dict[str, npt.NDArray[Any]], radius: float, met3: RunningMetrics3D
-          ) -> tuple[tuple[npt.NDArray[np.intp], npt.NDArray[np.intp]], RunningMetrics3D]:
+          ) -> tuple[_Pairs, RunningMetrics3D]:
     """The (run, point) pairs within horizontal ``radius`` [m] of the current positions, sorted
     by run then point; samples the clearance of every point too."""
     dn = pts['north'] - x['north'][:, None]
@@ -316,7 +386,16 @@ def _cull(x: _Arrays, pts: dict[str, npt.NDArray[Any]], radius: float, met3: Run
         met3 = sample_clearance3d(met3, np.where(np.isfinite(hyp2), hyp2 + dd * dd, np.inf))
     hit_run, hit_col = np.nonzero(hyp2 <= radius * radius)
     x['cull_north'], x['cull_east'] = x['north'].copy(), x['east'].copy()
-    return (hit_run.astype(np.intp), pts['index'][hit_run, hit_col].astype(np.intp)), met3
+    return (_Pairs(hit_run.astype(np.intp), pts['index'][hit_run, hit_col].astype(np.intp),
+                   *(pts[k][hit_run, hit_col] for k in ('north', 'east', 'depth'))), met3)
+
+
+def _obstacle_contacts(held: PairContacts3D) -> PairContacts3D:
+    """The obstacle contacts of a ping (seabed returns dropped)."""
+    obstacle = held.point >= 0
+    if obstacle.all():
+        return held
+    return PairContacts3D._make(a[obstacle] for a in held)
 
 
 def _keep_contacts(held: PairContacts3D, keep: npt.NDArray[np.intp], n: int) -> PairContacts3D:
@@ -373,11 +452,12 @@ class _Outputs:
         f['s_sat'][ids] = m3.stern_saturated[idx] * dt
         f['over'][ids], f['around'][ids] = m3.over[idx] * dt, m3.around[idx] * dt
         f['guarded'][ids] = m3.guarded[idx] * dt
-        seen = m3.err_rows[idx] > 0
+        err_max, err_sq, err_rows = m3.leg_errors(idx)
+        seen = err_rows > 0
         legs = self.err_max.shape[1]
-        self.err_max[ids] = np.where(seen, m3.err_max[idx, :legs], np.nan)
+        self.err_max[ids] = np.where(seen, err_max[:, :legs], np.nan)
         with np.errstate(invalid='ignore', divide='ignore'):
-            self.err_rms[ids] = np.where(seen, np.sqrt(m3.err_sq[idx, :legs] / m3.err_rows[idx, :legs]),
+            self.err_rms[ids] = np.where(seen, np.sqrt(err_sq[:, :legs] / err_rows[:, :legs]),
                                          np.nan)
 
     def result(self, logs: tuple[FloatArray, ...] | None) -> BatchResult3D:
