@@ -146,3 +146,15 @@ def test_bags_are_decoded_without_ros_like_rclpy_decodes_them():
     from remus_msgs_py.cdr import read_float64_array  # what remus_mission.analysis.bagrun reads with
     cdr = serialization.serialize_message(std_msgs.Float64MultiArray(data=[1.5, -2.0, math.pi]))
     assert list(read_float64_array(cdr)) == [1.5, -2.0, math.pi]
+
+
+def test_a_bags_messages_are_kept_packed_the_last_per_stamp_winning():
+    """``metrics`` of a bag keeps each topic as packed doubles (bounded memory on a 10-hour bag,
+    bench/bench_soak.py); a state sent twice (a re-send) counts once, its last copy."""
+    from remus_mission.analysis.bagrun import _Taken
+    taken = _Taken(3)
+    for row in ([0.0625, 1.0, 1.0], [0.0, 2.0, 2.0], [0.0625, 3.0, 3.0], [0.125, 4.0], [0.125, 5.0, 5.0]):
+        taken.add(row)  # the 2-value row is of another layout: not taken
+    ns, rows = taken.last_per_stamp()
+    assert ns.tolist() == [0, 62_500_000, 125_000_000]
+    assert rows[:, 1].tolist() == [2.0, 3.0, 5.0]

@@ -16,10 +16,12 @@ as the mission node joins them (:func:`~remus_mission.runner3d.table3d_from_mess
 """
 from __future__ import annotations
 
+from array import array
 from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
+import numpy.typing as npt
 
 from remus_dynamics.health import unflat
 from remus_msgs_py.cdr import CdrError, read_diagnostic_array, read_float64_array
@@ -51,23 +53,43 @@ def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
                                    f'{sorted(names)}')
         n_state, n_debug = ((len(STATE_NED3D_FIELDS), len(DEBUG3D_FIELDS)) if scenario.vertical
                             else (len(STATE_NED_FIELDS), len(DEBUG_FIELDS)))
-        states: dict[int, Sequence[float]] = {}
-        answers: dict[int, Sequence[float]] = {}
+        taken = {STATE_NED.name: _Taken(n_state), DEBUG.name: _Taken(n_debug)}
         for msg in iter_raw(path, [STATE_NED.name, DEBUG.name]):
             try:
                 data = read_float64_array(msg.data)
             except CdrError as exc:
                 raise RunLoadError(f'{path}: {msg.topic}: {exc}') from None
-            if msg.topic == STATE_NED.name and len(data) == n_state:
-                states[stamp_ns(data[0])] = data
-            elif msg.topic == DEBUG.name and len(data) == n_debug:
-                answers[stamp_ns(data[0])] = data
+            taken[msg.topic].add(data)
     except BagError as exc:
         raise RunLoadError(str(exc)) from None
-    stamps = sorted(set(states) & set(answers))
-    if not stamps:
+    s_ns, s_rows = taken[STATE_NED.name].last_per_stamp()
+    d_ns, d_rows = taken[DEBUG.name].last_per_stamp()
+    _, i_s, i_d = np.intersect1d(s_ns, d_ns, assume_unique=True, return_indices=True)
+    if not i_s.size:
         raise RunLoadError(f'{path}: no state on {STATE_NED.name} has an answer on {DEBUG.name}')
-    return _assemble(path, scenario, [states[s] for s in stamps], [answers[s] for s in stamps])
+    return _assemble(path, scenario, s_rows[i_s], d_rows[i_d])
+
+
+class _Taken:
+    """One topic's float arrays of the expected ``width`` as packed doubles (8 bytes a value, so
+    a 10-hour bag's half million states stay about 30 MB: bench/bench_soak.py), with their stamps."""
+
+    def __init__(self, width: int) -> None:
+        self.width = width
+        self.stamps = array('q')
+        self.values = array('d')
+
+    def add(self, data: Sequence[float]) -> None:
+        if len(data) == self.width:
+            self.stamps.append(stamp_ns(data[0]))
+            self.values.extend(data)
+
+    def last_per_stamp(self) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:
+        """The sorted stamps, each with the last message that carried it (a re-sent state)."""
+        ns = np.frombuffer(self.stamps, dtype=np.int64)
+        rows = np.frombuffer(self.values, dtype=np.float64).reshape(-1, self.width)
+        unique, first_of_reversed = np.unique(ns[::-1], return_index=True)
+        return unique, rows[len(ns) - 1 - first_of_reversed]
 
 
 def realtime_health(path: Path) -> dict[str, Any] | None:
@@ -90,8 +112,7 @@ def realtime_health(path: Path) -> dict[str, Any] | None:
     return None if last is None else unflat(last.values)
 
 
-def _assemble(path: Path, scenario: Scenario, states: list[Sequence[float]],
-              answers: list[Sequence[float]]) -> Run:
+def _assemble(path: Path, scenario: Scenario, states: npt.ArrayLike, answers: npt.ArrayLike) -> Run:
     s = np.array(states, dtype=np.float64)
     d = np.array(answers, dtype=np.float64)
     if scenario.vertical:
