@@ -96,9 +96,10 @@ def check_complete(bag: Path, run_dir: Path) -> list[tuple[str, int, int, object
 def check_tf(decoded: list[tuple[str, int, int, object]]) -> None:
     """The recorder's /tf is each Odometry's pose as map -> base_link at its stamp, and
     /tf_static holds base_link -> sonar once (remus_msgs_py.tf; issue 14)."""
-    odometry = {stamp_ns(m): m for t, _, _, m in decoded if t == c.STATE.name}
+    odometry = [m for t, _, _, m in decoded if t == c.STATE.name]
     poses = [m.transforms for t, _, _, m in decoded if t == tf.TF]
-    assert len(poses) == len(odometry) and odometry
+    assert len(poses) == len(odometry) and odometry  # one /tf per Odometry the recorder took
+    odometry = {stamp_ns(m): m for m in odometry}  # (a transient-local re-delivery: twice)
     for (pose,) in poses:
         ns = pose.header.stamp.sec * 1_000_000_000 + pose.header.stamp.nanosec
         assert (pose.header.frame_id, pose.child_frame_id) == ('map', 'base_link')

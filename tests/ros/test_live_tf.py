@@ -51,7 +51,8 @@ def test_the_dynamics_publishes_tf_live_where_tf2_msgs_imports(tmp_path, monkeyp
         ['base_link', 'sonar', [0.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]]
     states = trajectory(tmp_path / 'run')  # t, north, east, psi, ... as the nodes ran
     by_ns = {round(row[0] * 1e9): row for row in states}
-    live = [t for m in got[tf.TF] for t in m]
+    live = [t for m in got[tf.TF] for t in m if t[0] in by_ns]  # realtime: the mission node may
+    # have missed a state or two at the start (volatile), the listener the first ones
     assert len(live) > len(states) // 2, f'{len(live)} of {len(states)} states reached the listener'
     for ns, parent, child, translation, rotation in live:
         row = by_ns[ns]
