@@ -373,9 +373,9 @@ class DynamicsNode(Node):
                 self.get_logger().info('all peers present; starting')
                 if self.p.mode == 'lockstep':
                     self.send_step()
-                else:
-                    self.next_tick = now
-                    self.last_rudder_at = now
+                else:  # realtime: the first state after start_settle (run_params)
+                    self.next_tick = now + self.p.start_settle
+                    self.last_rudder_at = self.next_tick
             elif now - self.created_at > self.p.lockstep.startup_timeout:
                 raise NodeExit(3, f'gave up after {self.p.lockstep.startup_timeout:g} s waiting for '
                                + '; '.join(missing))
@@ -502,8 +502,14 @@ class DynamicsNode(Node):
     def missing_peers(self) -> list[str]:
         """What the first step still waits for (empty: start)."""
         missing = []
-        if self.ned_pub.get_subscription_count() < 1:
+        matched = self.ned_pub.get_subscription_count()
+        known = self.count_subscribers(self.ned_pub.topic_name)
+        if matched < 1:
             missing.append(f'a subscriber on {self.ned_pub.topic_name} (remus-sonar / remus-autopilot)')
+        elif matched < known:  # a reader seen in the graph that this writer has not matched yet:
+            # its first states would be lost, and realtime re-sends none
+            missing.append(f'{known - matched} of the {known} subscribers on '
+                           f'{self.ned_pub.topic_name} to be matched')
         if self.count_publishers(self.rudder_sub.topic_name) < 1:
             missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
         if self.vertical:

@@ -84,6 +84,10 @@ class RunParams:
     run_dir: str = ''
     """Realtime: the folder ``realtime.json`` (:meth:`RealtimeHealth.summary`) is written to
     when the mission ends and when the node stops; empty: not written."""
+    start_settle: float = 0.2
+    """Realtime: [s, wall] from every peer present to the first state. A node that has just
+    matched then holds its mission first (the autopilot answers no state before the mission's
+    path reaches it, and realtime re-sends none). Lockstep needs none: its gate waits."""
     diagnostics_period: float = 1.0
     """[s, wall] between realtime ``/diagnostics`` messages."""
     watchdog: WatchdogParams = WatchdogParams()
