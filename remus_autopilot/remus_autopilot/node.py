@@ -42,7 +42,7 @@ from remus_msgs_py.ros.convert import (ConvertError, NedState, contacts_from_las
                                        ping_from_cdr, rudder_cdr, waypoints_from_path)
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main, older_state
 from remus_msgs_py.params import ConfigError, build
-from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from remus_msgs_py.ros.state_input import StateInput
 from remus_msgs_py.ros.convert3d import contacts3d_from_cdr, speed_command_cdr, stern_plane_cdr
@@ -104,13 +104,13 @@ class AutopilotNode(Node):
         self.gate = AnswerGate()
         self.bad = BadMessages(self.get_logger())
 
-        self.rudder_pub = self.create_publisher(JointState, c.RUDDER.name, publisher_profile(c.RUDDER))
-        self.debug_pub = self.create_publisher(Float64MultiArray, c.DEBUG.name, publisher_profile(c.DEBUG))
+        self.rudder_pub = self.create_publisher(JointState, c.RUDDER.name, topic_profile(c.RUDDER))
+        self.debug_pub = self.create_publisher(Float64MultiArray, c.DEBUG.name, topic_profile(c.DEBUG))
         if self.vertical:  # 3-D only: a planar run has no such topics
             self.stern_pub = self.create_publisher(JointState, c.STERN_PLANE.name,
-                                                   publisher_profile(c.STERN_PLANE))
+                                                   topic_profile(c.STERN_PLANE))
             self.speed_pub = self.create_publisher(TwistStamped, c.SPEED_COMMAND.name,
-                                                   publisher_profile(c.SPEED_COMMAND))
+                                                   topic_profile(c.SPEED_COMMAND))
         self.path_sub = self.create_subscription(Path, c.PATH.name, self.on_path, topic_profile(c.PATH))
         self.state_input = StateInput(self, opts['state_input'], self.on_state, self.bad, source=source,
                                       vertical=self.vertical)

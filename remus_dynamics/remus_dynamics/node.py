@@ -61,7 +61,7 @@ from remus_msgs_py.ros.convert3d import (odometry3d_cdr, pose3d_cdr, speed_comma
                                          state_ned3d_cdr, stern_plane_from_cdr)
 from remus_msgs_py.ros.live_tf import live_tf
 from remus_msgs_py.ros.nodes import BadMessages, NodeExit, node_main
-from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 
 from .diving import DivingState
@@ -116,10 +116,10 @@ class DynamicsNode(Node):
         self.lagging = Lagging.start(self.lagging_names)
         self.held_by_lagging = 0  # times a step was held for a lagging participant to catch up
 
-        self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, publisher_profile(c.CLOCK))
-        self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, publisher_profile(c.STATE_NED))
-        self.odom_pub = self.create_publisher(Odometry, c.STATE.name, publisher_profile(c.STATE))
-        self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, publisher_profile(c.POSE))
+        self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
+        self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
+        self.odom_pub = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
+        self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
         self.live_tf = live_tf(self, self.p.publish_tf)  # None without tf2_msgs (the PyPI wheels)
         # the hot path publishes and takes CDR bytes (remus_msgs_py.cdr): no Python message objects
         self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
@@ -160,7 +160,7 @@ class DynamicsNode(Node):
         if self.p.mode == 'realtime':  # issue 13: how well the loop keeps up, step by step
             self.health = RealtimeHealth(self.p.dt / self.p.rate)
             self.diag_pub = self.create_publisher(DiagnosticArray, c.DIAGNOSTICS.name,
-                                                  publisher_profile(c.DIAGNOSTICS))
+                                                  topic_profile(c.DIAGNOSTICS))
             self.diag_at = now
         self.get_logger().info(
             f'{self.p.mode} dt={self.p.dt} s, {self.steps} steps max, integrator {dyn.integrator}'

@@ -56,7 +56,7 @@ from remus_msgs_py.ros.convert import (ConvertError, ack_cdr, debug_from_cdr, ob
 from remus_msgs_py.ros.nodes import BadMessages, node_main
 from remus_msgs_py.params import ConfigError
 from remus_msgs_py.ros.convert3d import state3d_from_ned_cdr
-from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from diagnostic_msgs.msg import DiagnosticStatus
 from nav_msgs.msg import Path as PathMsg
@@ -144,11 +144,11 @@ class MissionNode(Node):
         self.columns = COLUMNS3D if self.vertical else COLUMNS
         self.read_state = state3d_from_ned_cdr if self.vertical else state_from_ned_cdr
 
-        self.path_pub = self.create_publisher(PathMsg, c.PATH.name, publisher_profile(c.PATH))
-        self.obstacle_pub = self.create_publisher(MarkerArray, c.OBSTACLES.name, publisher_profile(c.OBSTACLES))
-        self.status_pub = self.create_publisher(DiagnosticStatus, c.STATUS.name, publisher_profile(c.STATUS))
+        self.path_pub = self.create_publisher(PathMsg, c.PATH.name, topic_profile(c.PATH))
+        self.obstacle_pub = self.create_publisher(MarkerArray, c.OBSTACLES.name, topic_profile(c.OBSTACLES))
+        self.status_pub = self.create_publisher(DiagnosticStatus, c.STATUS.name, topic_profile(c.STATUS))
         # Only a participant owns an ack publisher: the dynamics counts them before its first step.
-        self.ack_pub = self.create_publisher(Header, c.ACK.name, publisher_profile(c.ACK)) if self.ack else None
+        self.ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK)) if self.ack else None
         # per-step topics are taken as CDR bytes (remus_msgs_py.cdr)
         self.create_subscription(Float64MultiArray, c.STATE_NED.name, self.on_state, topic_profile(c.STATE_NED),
                                  raw=True)

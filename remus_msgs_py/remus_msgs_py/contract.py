@@ -19,8 +19,7 @@ __all__ = [
     'DIAGNOSTICS', 'HEALTH_STATUS', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
-    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'offered', 'stamp_ns',
-    'topic_by_name',
+    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
 ]
 
 FRAME_MAP = 'map'
@@ -231,18 +230,6 @@ TOPICS: tuple[Topic, ...] = (CLOCK, STATE, STATE_NED, POSE, PATH, OBSTACLES, STA
 """Every contract topic of a planar run (what a recorder records)."""
 TOPICS3D: tuple[Topic, ...] = (STERN_PLANE, SPEED_COMMAND)
 """The topics only a 3-D (``vertical``) run adds to :data:`TOPICS`; a planar run has none of them."""
-
-
-def offered(topic: Topic) -> QosSpec:
-    """The QoS the suite's own publishers offer on ``topic``: its :attr:`Topic.qos`, but
-    transient-local. Every subscriber asks for :attr:`Topic.qos` (volatile per-step data: a node
-    that joins late does not get old states), and a volatile request matches a transient-local
-    offer, so nodes and foreign drivers are unaffected. A recorder asks for transient-local: a
-    writer that learns of it late then sends it the samples it already holds (up to ``depth``),
-    so it loses nothing to the matching race and can join a lockstep the moment its side of
-    every match is seen, with no settle time (issue 16)."""
-    spec = topic.qos
-    return QosSpec(spec.reliability, 'transient_local', spec.history, spec.depth)
 
 
 def topic_by_name(name: str) -> Topic:

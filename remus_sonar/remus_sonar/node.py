@@ -31,7 +31,7 @@ from remus_msgs_py.params import ConfigError, build
 from remus_msgs_py.ros.convert import NedState, laserscan_cdr, lost_ping_cdr, pointcloud_cdr
 from remus_msgs_py.ros.convert3d import pointcloud3d_cdr
 from remus_msgs_py.ros.nodes import BadMessages, node_main, older_state
-from remus_msgs_py.ros.qos import publisher_profile
+from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
 from remus_msgs_py.ros.state_input import StateInput
 from sensor_msgs.msg import LaserScan, PointCloud2
@@ -95,8 +95,8 @@ class SonarNode(Node):
         self.next_ping: float | None = None
         self.last: Answered[Pinged] = Answered()  # the last ping: a repeated stamp gets it again
         self.bad = BadMessages(self.get_logger())
-        self.points_pub = self.create_publisher(PointCloud2, c.POINTS.name, publisher_profile(c.POINTS))
-        self.scan_pub = self.create_publisher(LaserScan, c.SCAN.name, publisher_profile(c.SCAN))
+        self.points_pub = self.create_publisher(PointCloud2, c.POINTS.name, topic_profile(c.POINTS))
+        self.scan_pub = self.create_publisher(LaserScan, c.SCAN.name, topic_profile(c.SCAN))
         self.state_input = StateInput(self, opts['state_input'], self.answer, self.bad, source=source,
                                       vertical=self.fan is not None)
         self.get_logger().info(f'{north.size} obstacle points, range {params.max_range} m, '

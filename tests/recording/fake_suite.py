@@ -30,9 +30,6 @@ def main() -> int:
     parser.add_argument('--subscribers', type=int, default=1,
                         help='subscriptions every topic must have matched before the first step')
     parser.add_argument('--resend', type=float, default=0.5)
-    parser.add_argument('--offer', choices=('volatile', 'transient_local'), default='volatile',
-                        help="durability offered: the contract topic's (volatile, as a foreign "
-                             "node) or the suite's own (transient_local, contract.offered)")
     parser.add_argument('--settle', type=float, default=0.3,
                         help='seconds after the matches before the first step')
     parser.add_argument('--linger', type=float, default=0.5,
@@ -51,7 +48,7 @@ def main() -> int:
     from diagnostic_msgs.msg import DiagnosticStatus
     from remus_msgs_py import contract as c
     from remus_msgs_py.ros import convert as cv
-    from remus_msgs_py.ros.qos import publisher_profile, topic_profile
+    from remus_msgs_py.ros.qos import topic_profile
 
     rclpy.init()
     node = Node('fake_suite')
@@ -59,8 +56,7 @@ def main() -> int:
              c.POSE: PoseStamped, c.POINTS: PointCloud2, c.SCAN: LaserScan,
              c.RUDDER: JointState, c.DEBUG: Float64MultiArray, c.ACK: Header,
              c.STATUS: DiagnosticStatus}
-    offer = publisher_profile if args.offer == 'transient_local' else topic_profile
-    pubs = {t.name: node.create_publisher(m, t.name, offer(t)) for t, m in types.items()}
+    pubs = {t.name: node.create_publisher(m, t.name, topic_profile(t)) for t, m in types.items()}
     counts = {name: 0 for name in pubs}
     acks: set[tuple[str, int]] = set()
 

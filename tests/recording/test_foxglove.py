@@ -192,10 +192,10 @@ from rclpy.node import Node
 from nav_msgs.msg import Odometry, Path
 from sensor_msgs.msg import JointState
 from remus_msgs_py import contract as c
-from remus_msgs_py.ros.qos import publisher_profile
+from remus_msgs_py.ros.qos import topic_profile
 rclpy.init()
 node = Node('foxglove_probe')
-pubs = {t.name: node.create_publisher(m, t.name, publisher_profile(t))
+pubs = {t.name: node.create_publisher(m, t.name, topic_profile(t))
         for t, m in ((c.RUDDER, JointState), (c.STATE, Odometry), (c.PATH, Path))}
 path = Path()
 path.header.frame_id = 'map'

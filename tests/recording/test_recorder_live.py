@@ -54,32 +54,6 @@ def test_a_lockstep_recording_holds_every_message_published_with_sim_times(tmp_p
     assert decode_with_rosbags(bag) == Counter(recorded)
 
 
-@pytest.mark.parametrize('offer', ['transient_local', 'volatile'])
-def test_what_a_writer_sent_before_it_matched_the_recorder_is_kept_when_offered_transient_local(
-        tmp_path, domain, offer):
-    """The suite's publishers offer transient-local (contract.offered) and the recorder asks for
-    it, so a writer that learns of the recorder late still delivers what it sent before: the
-    lockstep recorder joins with no settle time (issue 16). A volatile writer (a foreign node,
-    which the recorder then subscribes volatile) loses them: the control."""
-    bag = tmp_path / 'late.mcap'
-    rec = recorder(bag, domain)
-    time.sleep(1.0)  # the recorder is up and subscribed; the writers below do not wait for it
-    report = fake_suite(domain, '--steps', '40', '--wait-subscribers', '0', '--settle', '0',
-                        '--offer', offer, '--linger', '3')
-    rc, _, err = stop(rec)
-    assert rc in (0, 4), err
-    recorded = {t.name: t.message_count for t in bag_info(bag).topics if t.message_count}
-    published = expected_counts(report)
-    if offer == 'transient_local':
-        assert recorded == published, ledger(bag)
-        assert 'subscribed volatile' not in err
-    else:
-        assert sum(recorded.values()) < sum(published.values()), (
-            'every message of a volatile writer that never waited arrived: this test could not '
-            'have seen a loss')
-        assert 'a publisher offers volatile durability; subscribed volatile' in err
-
-
 def test_free_running_at_the_suites_20x_rate_the_recorder_loses_nothing_but_a_slow_subscriber_does(
         tmp_path, domain):
     # The suite at 20x real time publishes 20 / dt = 320 steps/s (bench_recorder.py: margin).

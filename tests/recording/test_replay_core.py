@@ -107,10 +107,9 @@ def test_latched_topics_are_recognised_from_the_recorded_qos():
     assert c.PATH.qos.durability == 'transient_local'
 
 
-def test_a_contract_topic_is_latched_as_the_contract_says_not_as_the_suite_offers_it():
-    """The suite offers per-step topics transient-local (a late recorder loses nothing), but a
-    replay from an offset must not play the last state before it as if it were latched."""
-    assert c.offered(c.STATE_NED).durability == 'transient_local'
+def test_a_contract_topic_is_latched_as_the_contract_says_not_as_its_recorded_offer():
+    """A replay from an offset plays the last message before it only for the topics the
+    contract latches, whatever a recorded publisher offered."""
     assert not is_latched(LATCHED, 'x', c.STATE_NED.name)
     assert is_latched(offered_qos_yaml([OfferedQos()]), 'x', c.PATH.name)
     assert is_latched(LATCHED, 'x', '/foreign/latched')

@@ -38,7 +38,7 @@ from remus_msgs_py import tf
 from remus_msgs_py.cdr import CdrError
 from remus_msgs_py.ros.msgtypes import message_class
 from remus_msgs_py.ros.nodes import BadMessages, node_main
-from remus_msgs_py.ros.qos import profile, publisher_profile, topic_profile
+from remus_msgs_py.ros.qos import profile, topic_profile
 
 from . import foxglove_demand as demand
 from .bag import message_definition
@@ -96,7 +96,7 @@ class FoxgloveBridge(Node):
             # present for a realtime run's dynamics, which starts once every participant's ack
             # publisher is seen; the streams are subscribed when a client asks for them
             from std_msgs.msg import Header
-            self._presence = self.create_publisher(Header, c.ACK.name, publisher_profile(c.ACK))
+            self._presence = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
         self.get_logger().info(f'serving {len(self._channels)} channels on ws://{host}:{self._server.port}')
 
     @property

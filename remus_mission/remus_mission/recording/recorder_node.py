@@ -44,7 +44,7 @@ import remus_msgs_py.tf as tf
 from remus_msgs_py.cdr import CdrError
 from remus_msgs_py.process import exit_now, prepare, process_age
 from remus_msgs_py.params import ConfigError, build, to_mapping
-from remus_msgs_py.ros.qos import profile, publisher_profile
+from remus_msgs_py.ros.qos import profile, topic_profile
 from remus_msgs_py.ros.nodes import help_requested, startup_line, usage
 from remus_msgs_py.ros.rosparams import flatten, unflatten
 from remus_msgs_py.ros.msgtypes import message_class
@@ -65,12 +65,11 @@ _TIME_SOURCES = frozenset((c.CLOCK.name, c.STATE_NED.name, c.STATE.name))
 """Whose stamps set the recorder's simulation time for unstamped messages: /clock and the
 dynamics' states (the dynamics may publish /clock less often than a state)."""
 _JOIN_SETTLE_S = 0.2
-"""[s] between the last awaited publisher matching and the join, when one of them offers only
-volatile durability (a foreign node): matching is seen from the reader's side, and the writer
-learns of the reader from the same EDP exchange a little later; a message published in between
-would be lost. The suite's own publishers offer transient-local (:func:`remus_msgs_py.contract.offered`)
-and the recorder asks for it, so a late writer-side match loses nothing and the join needs no
-settle (issue 16)."""
+"""[s] between the last awaited publisher matching and the join: matching is seen from the
+reader's side, and the writer learns of the reader from the same EDP exchange a little later; a
+message published in between would be lost. Not shorter in lockstep either: the dynamics re-sends
+only the step it awaits, never an older one a lagging recorder missed (0.05 s stalled a fresh
+clone's demo run at its first step)."""
 _CONTRACT = frozenset(t.name for t in c.TOPICS + c.TOPICS3D)
 _COMPLETE_QUIET_S = 0.1
 """The drain's quiet period once every step is complete (:meth:`Recorder._quiet_needed`)."""
@@ -87,8 +86,6 @@ class _Feed:
     rule: StampRule
     recorded: bool
     registered: bool = False
-    lossless: bool = False
-    """Subscribed transient-local: a writer that matches late still delivers what it holds."""
 
 
 class StopFlag:
@@ -207,33 +204,9 @@ class Recorder(Node):
     # -- subscriptions ---------------------------------------------------------------------
 
     @staticmethod
-    def _contract_qos(topic: c.Topic, durability: str = 'transient_local') -> QoSProfile:
-        """What the recorder asks for on a contract topic: what the suite offers
-        (:func:`remus_msgs_py.contract.offered`), with keep-all history; ``durability``
-        ``volatile`` for a topic some publisher offers only that on (:meth:`_adapt`)."""
-        spec = c.offered(topic)
-        return profile(c.QosSpec(spec.reliability, durability, 'keep_all',  # type: ignore[arg-type]
-                                 spec.depth))
-
-    def _adapt(self, feed: _Feed) -> None:
-        """Re-subscribe ``feed`` volatile if a publisher on it offers only volatile durability
-        (a foreign node, e.g. a real sonar driver): a transient-local request does not match
-        it. Checked while the topic has publishers the subscription has not matched."""
-        if not feed.lossless or feed.topic not in _CONTRACT:
-            return
-        infos = self.get_publishers_info_by_topic(feed.topic)
-        if len(infos) <= feed.sub.get_publisher_count():
-            return
-        if all(i.qos_profile.durability == DurabilityPolicy.TRANSIENT_LOCAL for i in infos):
-            return
-        self.destroy_subscription(feed.sub)
-        topic = c.topic_by_name(feed.topic)
-        feed.sub = self.create_subscription(feed.msg_type, feed.topic, lambda *_: None,
-                                            self._contract_qos(topic, 'volatile'), raw=True)
-        feed.lossless = False
-        self._waitset = None
-        self.get_logger().info(f'{feed.topic}: a publisher offers volatile durability; '
-                               'subscribed volatile')
+    def _contract_qos(topic: c.Topic) -> QoSProfile:
+        spec = topic.qos
+        return profile(c.QosSpec(spec.reliability, spec.durability, 'keep_all', spec.depth))
 
     def _subscribe(self, name: str, type_name: str, qos: QoSProfile, recorded: bool) -> None:
         try:
@@ -245,8 +218,7 @@ class Recorder(Node):
             return
         sub = self.create_subscription(msg_type, name, lambda *_: None, qos, raw=True)
         self._feeds.append(_Feed(name, type_name, msg_type, sub,
-                                 stamp_rule(name, type_name, definition), recorded,
-                                 lossless=qos.durability == DurabilityPolicy.TRANSIENT_LOCAL))
+                                 stamp_rule(name, type_name, definition), recorded))
         self._known.add(name)
         self._waitset = None
 
@@ -374,17 +346,12 @@ class Recorder(Node):
 
     def _join_when_matched(self, now: float) -> None:
         """Create the ack publisher once every awaited topic has a matched publisher or will not
-        get one (:meth:`_not_coming`), or after the timeout. When an awaited topic is subscribed
-        volatile (a foreign publisher), ``_JOIN_SETTLE_S`` must pass first, so discovery
-        completes both ways; transient-local feeds need no settle."""
-        for f in self._feeds:
-            if f.topic in self._join and f.lossless and f.sub.get_publisher_count() < 1:
-                self._adapt(f)
+        get one (:meth:`_not_coming`) and ``_JOIN_SETTLE_S`` has passed (discovery completes
+        both ways), or after the timeout."""
         unmatched = [f.topic for f in self._feeds
                      if f.topic in self._join and f.sub.get_publisher_count() < 1]
         not_coming = self._not_coming(unmatched)
         missing = [t for t in unmatched if t not in not_coming]
-        settle = 0.0 if all(f.lossless for f in self._feeds if f.topic in self._join) else _JOIN_SETTLE_S
         if missing:
             self._matched_at = None
             if now - self._started < self.params.lockstep.join_timeout:
@@ -395,10 +362,10 @@ class Recorder(Node):
             if self._plan is not None:  # e.g. a foreign autopilot without the debug topic
                 self._plan = self._plan.without(missing)
             self._dropped |= set(missing)
-        elif settle and self._matched_at is None:
+        elif self._matched_at is None:
             self._matched_at = now
             return
-        elif settle and self._matched_at is not None and now - self._matched_at < settle:
+        elif now - self._matched_at < _JOIN_SETTLE_S:
             return
         if not_coming:
             self.get_logger().info(
@@ -409,7 +376,7 @@ class Recorder(Node):
                 self._plan = self._plan.without(not_coming)
             self._dropped |= set(not_coming)
         from std_msgs.msg import Header
-        self._ack_pub = self.create_publisher(Header, c.ACK.name, publisher_profile(c.ACK))
+        self._ack_pub = self.create_publisher(Header, c.ACK.name, topic_profile(c.ACK))
         self._join_pending = False
         self.get_logger().info(f'joined the lockstep as {self.params.lockstep.name!r}'
                                + ('' if self._plan else ' (present only, no acks)'))
@@ -470,13 +437,9 @@ class Recorder(Node):
                 f'{self.params.lockstep.timeout} s; no longer waiting for them')
             self._dropped |= dropped
             self._acknowledge(acks)
-        if now - self._last_poll >= _GRAPH_POLL_S:
+        if self._wants_discovery and now - self._last_poll >= _GRAPH_POLL_S:
             self._last_poll = now
-            for feed in self._feeds:
-                if feed.lossless and self.count_publishers(feed.topic) > feed.sub.get_publisher_count():
-                    self._adapt(feed)
-            if self._wants_discovery:
-                self._discover()
+            self._discover()
 
     def record(self, stop: Callable[[], bool], urgent: Callable[[], bool] = lambda: False
                ) -> None:

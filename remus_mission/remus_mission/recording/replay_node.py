@@ -30,7 +30,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 import remus_msgs_py.contract as c
 from remus_msgs_py.process import prepare
 from remus_msgs_py.ros.msgtypes import message_class
-from remus_msgs_py.ros.qos import publisher_profile
+from remus_msgs_py.ros.qos import topic_profile
 
 from .bag import BagError, BagInfo, OfferedQos, bag_info, iter_raw, message_definition
 from .bag import parse_offered_qos, playback_qos
@@ -129,7 +129,7 @@ class Player(Node):
             self.clock_pub = self.pubs.get(c.CLOCK.name) if options.plays_recorded_clock else None
             if self.clock_pub is None:
                 from rosgraph_msgs.msg import Clock
-                self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, publisher_profile(c.CLOCK))
+                self.clock_pub = self.create_publisher(Clock, c.CLOCK.name, topic_profile(c.CLOCK))
                 self._types[c.CLOCK.name] = c.CLOCK.type
                 self.report.published[c.CLOCK.name] = 0
         self.wait_for = wait_for

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from ..contract import QosSpec, Topic, offered
+from ..contract import QosSpec, Topic
 
-__all__ = ['profile', 'publisher_profile', 'topic_profile']
+__all__ = ['profile', 'topic_profile']
 
 _RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE, 'best_effort': ReliabilityPolicy.BEST_EFFORT}
 _DURABILITY = {'volatile': DurabilityPolicy.VOLATILE, 'transient_local': DurabilityPolicy.TRANSIENT_LOCAL}
@@ -19,11 +19,5 @@ def profile(spec: QosSpec) -> QoSProfile:
 
 
 def topic_profile(topic: Topic) -> QoSProfile:
-    """The rclpy profile a subscriber of a contract topic asks for."""
+    """The rclpy profile of a contract topic."""
     return profile(topic.qos)
-
-
-def publisher_profile(topic: Topic) -> QoSProfile:
-    """The rclpy profile the suite's publishers offer on a contract topic
-    (:func:`remus_msgs_py.contract.offered`: transient-local, so a late recorder loses nothing)."""
-    return profile(offered(topic))
