@@ -134,7 +134,10 @@ def test_run_foxglove_serves_every_contract_topic_and_tf_live(tmp_path):
             assert (tr.header.frame_id, tr.child_frame_id) == ('map', 'base_link')
             pos = states[log].pose.pose.position  # the same stamp: the tf is the Odometry's pose
             assert (tr.transform.translation.x, tr.transform.translation.y) == (pos.x, pos.y)
-        assert client.times and max(client.times) == max(states)  # the server follows sim time
+        assert client.times == sorted(client.times) and max(client.times) <= max(states)
+        # the server follows sim time; its broadcast is throttled to 20 Hz wall, and the last
+        # one, sent as the bridge stops, may race the connection's close: within 2 s of sim time
+        assert max(states) - max(client.times) <= 2_000_000_000
         (static,) = late.decode(tf.TF_STATIC, next(d for t, _, d in late.messages
                                                    if t == tf.TF_STATIC)).transforms
         assert (static.header.frame_id, static.child_frame_id) == ('base_link', 'sonar')
