@@ -296,12 +296,13 @@ class _Outputs:
                            self.rev_db, self.sat, self.psi_oa, self.active, logs)
 
 
-def _assemble(rows: list[tuple[npt.NDArray[np.intp], FloatArray]], n: int
-              ) -> tuple[FloatArray, ...]:
-    """Per-run logs from the per-step blocks recorded for the running runs."""
+def _assemble(rows: list[tuple[npt.NDArray[np.intp], FloatArray]], n: int,
+              width: int = len(COLUMNS)) -> tuple[FloatArray, ...]:
+    """Per-run logs of ``width`` columns from the per-step blocks recorded for the running runs
+    (the 3-D core's too: :mod:`.batch_core3d`)."""
     ids = np.concatenate([r[0] for r in rows])
     data = np.vstack([r[1] for r in rows])
     order = np.argsort(ids, kind='stable')
     ids, data = ids[order], data[order]
     bounds = np.searchsorted(ids, np.arange(n + 1))
-    return tuple(data[bounds[k]:bounds[k + 1]].reshape(-1, len(COLUMNS)) for k in range(n))
+    return tuple(data[bounds[k]:bounds[k + 1]].reshape(-1, width) for k in range(n))

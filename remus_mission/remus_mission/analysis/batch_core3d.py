@@ -48,7 +48,7 @@ from ..batch_metrics import RunningMetrics, accumulate
 from ..batch_metrics3d import (RunningMetrics3D, accumulate3d, body_axis, pair_hull_clearance,
                                sample_clearance3d)
 from ..runner3d import COLUMNS3D
-from .batch_core import BatchResult
+from .batch_core import BatchResult, _assemble
 from .fleet3d import Fleet3D, Structure3D
 
 __all__ = ['BatchResult3D', 'simulate_fleet3d']
@@ -225,7 +225,7 @@ def simulate_fleet3d(fleet: Fleet3D, *, margin: float = 5.0, record: bool = Fals
             held = _keep_contacts(held, keep, len(running))
             kinematics = None if kinematics is None else (kinematics[0][keep], kinematics[1][keep])
             pairs = None
-    return out.result(_assemble(rows, n) if record else None)
+    return out.result(_assemble(rows, n, len(COLUMNS3D)) if record else None)
 
 
 def _autopilot3d(st: Structure3D, x: _Arrays, p: dict[str, FloatArray], controller: BatchController,
@@ -470,14 +470,4 @@ class _Outputs:
                              i['s_rev'], i['s_rev_db'], f['s_sat'], f['over'], f['around'],
                              f['guarded'])
 
-
-def _assemble(rows: list[tuple[npt.NDArray[np.intp], FloatArray]], n: int
-              ) -> tuple[FloatArray, ...]:
-    """Per-run logs (:data:`~remus_mission.runner3d.COLUMNS3D`) from the per-step blocks."""
-    ids = np.concatenate([r[0] for r in rows])
-    data = np.vstack([r[1] for r in rows])
-    order = np.argsort(ids, kind='stable')
-    ids, data = ids[order], data[order]
-    bounds = np.searchsorted(ids, np.arange(n + 1))
-    return tuple(data[bounds[k]:bounds[k + 1]].reshape(-1, len(COLUMNS3D)) for k in range(n))
 
