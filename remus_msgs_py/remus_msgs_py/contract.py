@@ -19,7 +19,7 @@ __all__ = [
     'DIAGNOSTICS', 'HEALTH_STATUS', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
-    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
+    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_ENDED', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
 ]
 
 FRAME_MAP = 'map'
@@ -153,6 +153,8 @@ and ``seabed`` (uint8, 1 for a seabed return, 0 for an obstacle point). Obstacle
 (point order), then the seabed (beam order); x, y, z in the (pitched) sonar frame."""
 
 MISSION_STATES = ('waiting', 'running', 'complete', 'aborted')
+MISSION_ENDED = frozenset(MISSION_STATES[2:])
+"""The :data:`MISSION_STATES` that end a mission (the dynamics stops stepping on them)."""
 STATUS_KEYS = ('state', 'waypoint', 'waypoints', 't', 'reason', 'degraded')
 """DiagnosticStatus ``values`` keys: ``state`` one of :data:`MISSION_STATES`; ``waypoint`` the
 active 0-based waypoint; ``waypoints`` N; ``t`` [s] of the state that caused the status;

@@ -11,7 +11,7 @@ from remus_mission.recording.bag import message_definition
 from remus_mission.recording.recorder import (LockstepParams, RecorderParams, SequenceLedger, StepGate,
                                     TopicFilter, ack_key, gate_expire, gate_plan, gate_receive,
                                     join_topics, read_array_t, read_frame_id, read_stamp,
-                                    stamp_rule)
+                                    stamp_rule, drain_quiet_needed, COMPLETE_QUIET_S)
 from remus_msgs_py.ros import convert as cv
 from remus_msgs_py.params import ConfigError, build
 
@@ -145,6 +145,31 @@ def test_a_step_is_acknowledged_only_when_every_expected_message_is_in():
         assert acks == (), name
     gate, acks = gate_receive(p, gate, rest[-1], 0)
     assert acks == (0,) and gate.acked == 0 and not gate.open
+
+
+def test_the_drain_ends_at_once_only_when_every_step_is_complete_and_the_mission_ended():
+    p = plan(ping_period=0.0)
+    complete = StepGate()
+    opened, _ = gate_receive(p, complete, c.STATE_NED.name, 0, 0.0)
+    early, _ = gate_receive(p, complete, c.RUDDER.name, 5)  # an answer before its state
+    assert opened.open and early.early and not complete.open
+    assert drain_quiet_needed(0.3, p, complete, True) == 0.0
+    assert drain_quiet_needed(0.3, p, complete, False) == COMPLETE_QUIET_S
+    assert drain_quiet_needed(0.05, p, complete, False) == 0.05
+    for gate in (opened, early):  # a step still incomplete: wait the full quiet time
+        assert drain_quiet_needed(0.3, p, gate, True) == 0.3
+    assert drain_quiet_needed(0.3, None, complete, True) == 0.3  # not a lockstep participant
+
+
+def test_the_mission_state_is_read_from_a_serialised_status_and_garbage_is_no_end():
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from remus_mission.recording.recorder_node import _mission_state
+    for state in c.MISSION_STATES:
+        data = serialize_message(cv.status_msg(state, 0, 1, 1.0))
+        assert _mission_state(data, DiagnosticStatus) == state
+    assert _mission_state(b'\x00\x01\x00\x00garbage', DiagnosticStatus) == ''
+    assert _mission_state(serialize_message(DiagnosticStatus()), DiagnosticStatus) == ''
+    assert c.MISSION_ENDED == {'complete', 'aborted'}
 
 
 def test_answers_that_arrive_before_their_state_count_and_stale_ones_do_not():

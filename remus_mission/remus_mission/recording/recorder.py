@@ -29,6 +29,7 @@ __all__ = [
     'LockstepParams', 'RecorderParams', 'TF_QOS', 'TopicFilter', 'recorded_topics', 'StampRule', 'stamp_rule', 'read_stamp',
     'read_array_t', 'read_frame_id', 'GatePlan', 'StepGate', 'gate_plan', 'gate_receive',
     'gate_expire', 'ack_key', 'join_topics', 'SequenceLedger', 'StreamCount', 'offered_from_spec',
+    'drain_quiet_needed', 'COMPLETE_QUIET_S',
 ]
 
 _CONTRACT_NAMES = tuple(t.name for t in c.TOPICS) + (tf.TF, tf.TF_STATIC)
@@ -329,6 +330,30 @@ def _release(gate: StepGate) -> tuple[StepGate, tuple[int, ...]]:
     if not acks:
         return gate, ()
     return replace(gate, open=tuple(opened), acked=max(gate.acked, acks[-1])), tuple(acks)
+
+
+# -- the drain ---------------------------------------------------------------------------------
+
+COMPLETE_QUIET_S = 0.1
+"""[s] The drain's quiet period once every step is complete but the mission's end is not known
+(:func:`drain_quiet_needed`)."""
+
+
+def drain_quiet_needed(drain_quiet: float, plan: GatePlan | None, gate: StepGate,
+                       mission_ended: bool) -> float:
+    """Seconds with nothing new that end a stopped recorder's drain.
+
+    ``drain_quiet`` in general: nothing tells the recorder what is still on its way. A lockstep
+    participant none of whose steps is incomplete (every state taken has all its messages, no
+    answer waits for its state) knows every per-step message sent before the stop is in; what
+    else a run publishes (path, obstacles, status) goes out before its last step's answers, so
+    :data:`COMPLETE_QUIET_S` covers it. Once it also holds the mission's final status
+    (``mission_ended``: ``complete`` or ``aborted``, published before ``mission.json`` is
+    written, and ``remus-sim run`` stops the recorder only after reading that file), nothing of
+    the run can still be coming and the drain ends at once (0.0)."""
+    if plan is not None and not gate.open and not gate.early:
+        return 0.0 if mission_ended else min(drain_quiet, COMPLETE_QUIET_S)
+    return drain_quiet
 
 
 # -- loss accounting ---------------------------------------------------------------------------

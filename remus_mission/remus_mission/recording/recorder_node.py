@@ -52,7 +52,7 @@ from remus_msgs_py.ros.msgtypes import message_class
 from .bag import BagError, BagWriter, OfferedQos, message_definition
 from .recorder import (GatePlan, RecorderParams, SequenceLedger, StampRule, StepGate, recorded_topics,
                        ack_key, gate_expire, gate_plan, gate_receive, join_topics,
-                       offered_from_spec, TF_QOS,
+                       offered_from_spec, TF_QOS, drain_quiet_needed,
                        read_array_t, read_frame_id, read_stamp, stamp_rule)
 
 __all__ = ['Recorder', 'StopFlag', 'main', 'message_class', 'offered_qos']
@@ -71,8 +71,6 @@ message published in between would be lost. Not shorter in lockstep either: the 
 only the step it awaits, never an older one a lagging recorder missed (0.05 s stalled a fresh
 clone's demo run at its first step)."""
 _CONTRACT = frozenset(t.name for t in c.TOPICS + c.TOPICS3D)
-_COMPLETE_QUIET_S = 0.1
-"""The drain's quiet period once every step is complete (:meth:`Recorder._quiet_needed`)."""
 
 
 @dataclass
@@ -86,6 +84,17 @@ class _Feed:
     rule: StampRule
     recorded: bool
     registered: bool = False
+
+
+def _mission_state(data: bytes, msg_type: Any) -> str:
+    """The ``state`` value of a serialised mission status ('' if it has none or does not
+    parse: a foreign publisher's status must not end the drain early)."""
+    from rclpy.serialization import deserialize_message
+    try:
+        values = deserialize_message(data, msg_type).values
+    except Exception:  # noqa: BLE001 - any undecodable status is just not an end
+        return ''
+    return next((kv.value for kv in values if kv.key == 'state'), '')
 
 
 class StopFlag:
@@ -167,6 +176,7 @@ class Recorder(Node):
         self._last_poll = 0.0
         self._dropped: set[str] = set()
         self._closed = False
+        self._mission_ended = False  # the last mission status taken says complete or aborted
         for topic in c.TOPICS + c.TOPICS3D:  # a 3-D topic only when named (a vertical run's)
             if self._filter(topic.name):
                 self._subscribe(topic.name, topic.type, self._contract_qos(topic), True)
@@ -324,6 +334,8 @@ class Recorder(Node):
         else:
             log_ns = time.time_ns()
         participant = read_frame_id(data) if feed.topic == c.ACK.name else None
+        if feed.topic == c.STATUS.name:
+            self._mission_ended = _mission_state(data, feed.msg_type) in c.MISSION_ENDED
         if feed.recorded:
             if not feed.registered:
                 self._register(feed)
@@ -459,24 +471,19 @@ class Recorder(Node):
         stopped_ns = time.time_ns()
         start = quiet_since = time.monotonic()
         while not urgent():
-            taken = self.spin_once(int(min(p.drain_quiet, 0.05) * 1e9), stopped_ns)
+            needed = self._quiet_needed()
+            taken = self.spin_once(int(min(p.drain_quiet, 0.05, needed) * 1e9), stopped_ns)
             now = time.monotonic()
             if taken:
                 quiet_since = now
-            elif now - quiet_since >= self._quiet_needed() or now - start >= p.drain_timeout:
+            elif now - quiet_since >= needed or now - start >= p.drain_timeout:
                 break
             self._housekeeping()
 
     def _quiet_needed(self) -> float:
-        """Seconds with nothing new that end the drain: ``drain_quiet``; at most
-        :data:`_COMPLETE_QUIET_S` for a lockstep participant none of whose steps is incomplete
-        (every state taken has all its messages, no answer waits for its state): the rest of
-        what a run publishes (status, path, obstacles) went out before its last step's answers,
-        and ``remus-sim run`` stops the recorder only once the mission node had all of them."""
-        p = self.params
-        if self._plan is not None and not self._gate.open and not self._gate.early:
-            return min(p.drain_quiet, _COMPLETE_QUIET_S)
-        return p.drain_quiet
+        """Seconds with nothing new that end the drain (:func:`.recorder.drain_quiet_needed`)."""
+        return drain_quiet_needed(self.params.drain_quiet, self._plan, self._gate,
+                                  self._mission_ended)
 
     def close(self) -> None:
         """Register topics that never had a message, write the summary record, finalise the bag.

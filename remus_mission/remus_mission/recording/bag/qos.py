@@ -21,6 +21,7 @@ from typing import Any, Literal
 import yaml
 
 from .errors import BagError
+from .metadata import load_yaml
 
 __all__ = ['OfferedQos', 'INFINITE_NS', 'offered_qos_yaml', 'parse_offered_qos',
            'playback_qos']
@@ -138,7 +139,7 @@ def parse_offered_qos(text: str, *, where: str = 'offered_qos_profiles'
     if not text.strip():
         return ()
     try:
-        items = yaml.safe_load(text)
+        items = load_yaml(text)
     except yaml.YAMLError as exc:
         raise BagError(f'{where}: offered_qos_profiles is not YAML: {exc}') from None
     if items is None:
