@@ -25,7 +25,9 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import importlib.util
 import re
+import resource
 import statistics
 import subprocess
 import sys
@@ -90,11 +92,33 @@ def env(domain: int) -> dict[str, str]:
     return out
 
 
-def timed(argv: list[str], domain: int, **kw: Any) -> tuple[float, float, subprocess.CompletedProcess[str]]:
-    """Run ``argv``; (epoch at the command, epoch at its exit, the finished process)."""
+def timed(argv: list[str], domain: int, **kw: Any
+          ) -> tuple[float, float, subprocess.CompletedProcess[str], float]:
+    """Run ``argv``; (epoch at the command, epoch at its exit, the finished process, the CPU
+    seconds, user + system, of it and every descendant it waited for: the load-independent
+    cost, where the wall times above depend on what else the two cores run)."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.time()
     proc = subprocess.run(argv, capture_output=True, text=True, env=env(domain), **kw)
-    return t0, time.time(), proc
+    t1 = time.time()
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = after.ru_utime + after.ru_stime - before.ru_utime - before.ru_stime
+    return t0, t1, proc, cpu
+
+
+def bytecode_cached() -> str:
+    """Whether the suite's modules have bytecode: without it (an editable install under
+    PYTHONDONTWRITEBYTECODE) every run compiles them from source (``scripts/bootstrap`` compiles
+    them)."""
+    names = ['remus_mission.runner', 'remus_mission.recording.recorder_node', 'remus_sonar.sonar',
+             'remus_autopilot.autopilot', 'remus_dynamics.model', 'remus_msgs_py.contract']
+    have = 0
+    for name in names:
+        spec = importlib.util.find_spec(name)
+        if spec and spec.cached and Path(spec.cached).exists():
+            have += 1
+    return f'{have} of {len(names)} sampled suite modules have a bytecode cache'
+
 
 
 def events(run_dir: Path) -> list[tuple[float, str, str]]:
@@ -200,7 +224,7 @@ def run_case(case: str, work: Path, domain: int, k: int, spawn: str) -> tuple[di
                                   stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
         time.sleep(1.0)  # a driver that was there before the run, as on a vehicle
     try:
-        t0, t1, proc = timed(argv, domain, timeout=300)
+        t0, t1, proc, cpu = timed(argv, domain, timeout=300)
     finally:
         if driver is not None:
             driver.terminate()
@@ -208,7 +232,8 @@ def run_case(case: str, work: Path, domain: int, k: int, spawn: str) -> tuple[di
     if proc.returncode != 0:
         raise SystemExit(f'{case}: exit code {proc.returncode}\n{proc.stderr[-2000:]}')
     mission = json.loads((run_dir / 'mission.json').read_text())
-    return phases(t0, t1, run_dir), int(mission['states'])
+    return {**phases(t0, t1, run_dir), 'CPU s, every process (load-independent)': cpu}, int(
+        mission['states'])
 
 
 def goal_checks(medians: dict[str, dict[str, float]], steps: dict[str, int],
@@ -231,9 +256,10 @@ def goal_checks(medians: dict[str, dict[str, float]], steps: dict[str, int],
                    GOALS['local appendix_a end to end'] / ISSUE_BARE))
     for name, value, goal in checks:
         if value is not None:
-            ratio = value / b
-            out.append((name, f'{value:6.3f} s = {ratio:5.2f} x bare (goal <= {goal:.2f} x): '
-                              f'{"met" if ratio <= goal else "NOT met"}'))
+            ratio, seconds = value / b, goal * ISSUE_BARE
+            out.append((name, f'{value:6.3f} s (goal {seconds:.1f} s: '
+                              f'{"met" if value <= seconds else "NOT met"}) = {ratio:5.2f} x bare '
+                              f'(goal <= {goal:.2f} x: {"met" if ratio <= goal else "NOT met"})'))
     app = medians.get('appendix_a')
     if app and 'first step to mission end (simulation)' in app:
         n = steps['appendix_a']
@@ -264,27 +290,31 @@ def main() -> None:
     work.mkdir(parents=True, exist_ok=True)
     (work / 'tiny.yaml').write_text(TINY, encoding='utf-8')
     bare: list[float] = []
+    bare_cpu: list[float] = []
     keys = [(c, sp) for c in cases for sp in (['-'] if c == 'local' else spawns)]
     results: dict[tuple[str, str], list[dict[str, float]]] = {k: [] for k in keys}
     steps: dict[str, int] = {}
     for k in range(a.repeat):
         for _ in range(a.bare_repeat):  # the baseline is as noisy as the runs: several per round
-            t0, t1, proc = timed([sys.executable, '-c', BARE], a.domain_id)
+            t0, t1, proc, cpu = timed([sys.executable, '-c', BARE], a.domain_id)
             assert proc.returncode == 0, proc.stderr
             bare.append(t1 - t0)
+            bare_cpu.append(cpu)
         for case, spawn in keys:
             if case == 'local':
-                t0, t1, proc = timed([SIM, 'local', 'appendix_a', '--json'], a.domain_id)
+                t0, t1, proc, cpu = timed([SIM, 'local', 'appendix_a', '--json'], a.domain_id)
                 assert proc.returncode == 0, proc.stderr
-                results[case, spawn].append({'TOTAL command to exit': t1 - t0})
+                results[case, spawn].append({'TOTAL command to exit': t1 - t0,
+                                             'CPU s, every process (load-independent)': cpu})
                 continue
             ph, n = run_case(case, work, a.domain_id, k, spawn)
             results[case, spawn].append(ph)
             steps[case] = n
         print(f'repetition {k + 1}/{a.repeat} done (bare rclpy {bare[-1]:.3f} s)', file=sys.stderr)
     b = statistics.median(bare)
+    print(bytecode_cached())
     print(f'bare rclpy process (baseline): median {b:.3f} s of {len(bare)} '
-          f'({", ".join(f"{x:.2f}" for x in bare)})')
+          f'({", ".join(f"{x:.2f}" for x in bare)}); CPU {statistics.median(bare_cpu):.3f} s')
     medians: dict[str, dict[str, dict[str, float]]] = {sp: {} for sp in [*spawns, '-']}
     for case, spawn in keys:
         runs = results[case, spawn]
@@ -298,17 +328,19 @@ def main() -> None:
         names = list(dict.fromkeys(n for sp in cols for n in medians[sp][case]))
         for n in names:
             row = ''
-            for sp in cols:
+            for sp in cols:  # CPU against the bare start's CPU, every other row against its wall
                 v = medians[sp][case].get(n)
-                row += f' {v:7.3f} {v / b:7.2f}' if v is not None else f' {"-":>7} {"-":>7}'
+                base = statistics.median(bare_cpu) if n.startswith('CPU') else b
+                row += f' {v:7.3f} {v / base:7.2f}' if v is not None else f' {"-":>7} {"-":>7}'
             print(f'  {n:<68}{row}')
-    print('\ngoals (the issue\'s seconds at its bare start of 0.615 s, as ratios to the bare start):')
+    print('\ngoals (the issue\'s seconds, and as ratios to the bare start at its 0.615 s):')
     for spawn in spawns:
         print(f'  --spawn {spawn}:')
         for name, text in goal_checks({**medians[spawn], **medians['-']}, steps, b):
             print(f'    {name:<48} {text}')
     if a.json:
-        a.json.write_text(json.dumps({'bare': bare, 'medians': medians, 'steps': steps}, indent=2))
+        a.json.write_text(json.dumps({'bare': bare, 'bare_cpu': bare_cpu, 'medians': medians,
+                                      'steps': steps}, indent=2))
     print(f'\nrun folders in {work}', file=sys.stderr)
 
 
