@@ -20,7 +20,7 @@ from typing import Any, Iterable, Mapping, TypeVar
 
 import yaml
 
-__all__ = ['ConfigError', 'build', 'load_yaml', 'merge', 'to_mapping']
+__all__ = ['ConfigError', 'build', 'load_yaml', 'merge', 'parse_yaml', 'to_mapping']
 
 T = TypeVar('T')
 
@@ -39,6 +39,18 @@ class ConfigError(ValueError):
         super().__init__(where + problem)
 
 
+_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
+"""libyaml's parser under pyyaml's safe constructor where pyyaml has it (its wheels do): the
+same objects as ``yaml.safe_load`` at 5-10x the speed. Reading a run's scenario and vehicle
+files took 0.04-0.05 s of every ``remus-sim run``'s start in pure Python, and parsing every
+topic's offered QoS most of the recorder's 0.08-0.09 s bag close at its end."""
+
+
+def parse_yaml(text: str) -> Any:
+    """``yaml.safe_load(text)``, with libyaml's parser where there is one."""
+    return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
+
+
 def load_yaml(path: Path | str) -> dict[str, Any]:
     """Read a YAML mapping from ``path``; raise :class:`ConfigError` naming the file otherwise."""
     path = Path(path)
@@ -47,7 +59,7 @@ def load_yaml(path: Path | str) -> dict[str, Any]:
     except OSError as exc:
         raise ConfigError(str(path), '', f'cannot read file ({exc.strerror})') from None
     try:
-        data = yaml.safe_load(text)
+        data = parse_yaml(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, 'problem_mark', None)
         at = f' at line {mark.line + 1}' if mark is not None else ''

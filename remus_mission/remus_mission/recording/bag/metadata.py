@@ -22,10 +22,12 @@ from typing import Any
 
 import yaml
 
+from remus_msgs_py.params import parse_yaml
+
 from .errors import BagError
 
 __all__ = ['TopicCount', 'bag_metadata', 'serialized_metadata', 'metadata_yaml',
-           'remus_version', 'load_yaml', 'ROSBAG2_RECORD', 'REMUS_RECORD']
+           'remus_version', 'ROSBAG2_RECORD', 'REMUS_RECORD']
 
 ROSBAG2_RECORD = 'rosbag2'
 REMUS_RECORD = 'remus_sim'
@@ -47,17 +49,6 @@ class TopicCount:
     message_count: int
 
 
-_LOADER = getattr(yaml, 'CSafeLoader', yaml.SafeLoader)
-"""libyaml's parser with the safe constructor (the same objects as ``yaml.safe_load``) where
-pyyaml has it: closing a bag parses every topic's offered QoS, 5 ms each in pure Python, which
-was most of the recorder's 0.08-0.09 s close at the end of every ``remus-sim run``."""
-
-
-def load_yaml(text: str) -> Any:
-    """``yaml.safe_load`` with libyaml's parser where there is one."""
-    return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
-
-
 def remus_version() -> str:
     """The installed remus-sim (remus_mission) version, '0+unknown' when not installed."""
     try:
@@ -77,7 +68,7 @@ def bag_metadata(*, file_name: str, topics: Sequence[TopicCount], start_ns: int 
     topic_entries = []
     for topic in topics:
         try:
-            qos = load_yaml(topic.qos_yaml) if topic.qos_yaml.strip() else []
+            qos = parse_yaml(topic.qos_yaml) if topic.qos_yaml.strip() else []
         except yaml.YAMLError as exc:
             raise BagError(f'topic {topic.name!r}: offered_qos_profiles is not YAML: {exc}'
                            ) from None
@@ -126,7 +117,7 @@ def metadata_yaml(metadata: Mapping[str, Any]) -> str:
 def parse_serialized_metadata(text: str, *, where: str) -> dict[str, Any]:
     """The BagMetadata mapping from a `rosbag2` record's YAML; BagError naming `where`."""
     try:
-        value = load_yaml(text)
+        value = parse_yaml(text)
     except yaml.YAMLError as exc:
         raise BagError(f'{where}: rosbag2 serialized_metadata is not YAML: {exc}') from None
     if not isinstance(value, dict):

@@ -20,8 +20,9 @@ from typing import Any, Literal
 
 import yaml
 
+from remus_msgs_py.params import parse_yaml
+
 from .errors import BagError
-from .metadata import load_yaml
 
 __all__ = ['OfferedQos', 'INFINITE_NS', 'offered_qos_yaml', 'parse_offered_qos',
            'playback_qos']
@@ -139,7 +140,7 @@ def parse_offered_qos(text: str, *, where: str = 'offered_qos_profiles'
     if not text.strip():
         return ()
     try:
-        items = load_yaml(text)
+        items = parse_yaml(text)
     except yaml.YAMLError as exc:
         raise BagError(f'{where}: offered_qos_profiles is not YAML: {exc}') from None
     if items is None:
