@@ -20,7 +20,7 @@ from typing import Any, Iterable, Mapping, TypeVar
 
 import yaml
 
-__all__ = ['ConfigError', 'build', 'load_yaml', 'merge', 'parse_yaml', 'to_mapping']
+__all__ = ['ConfigError', 'build', 'dump_yaml', 'load_yaml', 'merge', 'parse_yaml', 'to_mapping']
 
 T = TypeVar('T')
 
@@ -49,6 +49,16 @@ topic's offered QoS most of the recorder's 0.08-0.09 s bag close at its end."""
 def parse_yaml(text: str) -> Any:
     """``yaml.safe_load(text)``, with libyaml's parser where there is one."""
     return yaml.load(text, Loader=_LOADER)  # noqa: S506 - a safe loader
+
+
+_DUMPER = getattr(yaml, 'CSafeDumper', yaml.SafeDumper)
+
+
+def dump_yaml(data: Any, *, sort_keys: bool = True, **options: Any) -> str:
+    """``yaml.safe_dump(data, ...)``, emitted by libyaml where there is one: pyyaml's own
+    representer makes every scalar's text, so the files read back the same, and the layout is
+    the same too for every file the suite writes (checked on the run folders' files)."""
+    return str(yaml.dump(data, Dumper=_DUMPER, sort_keys=sort_keys, **options))
 
 
 def load_yaml(path: Path | str) -> dict[str, Any]:

@@ -11,10 +11,9 @@ from pathlib import Path
 from typing import Any, Literal, Sequence
 
 import numpy as np
-import yaml
 
 from remus_msgs_py.paramfile import params_file
-from remus_msgs_py.params import to_mapping
+from remus_msgs_py.params import dump_yaml, to_mapping
 from remus_sonar.latency import latency_steps
 
 from ..runner3d import build_autopilot_of, sonar_reach
@@ -138,7 +137,7 @@ def write_params_files(params: dict[str, dict[str, Any]], folder: Path) -> dict[
     out = {}
     for name, mapping in params.items():
         path = folder / f'{name}.params.yaml'
-        path.write_text(yaml.safe_dump(params_file('/**', mapping), sort_keys=True), encoding='utf-8')
+        path.write_text(dump_yaml(params_file('/**', mapping)), encoding='utf-8')
         out[name] = path
     return out
 

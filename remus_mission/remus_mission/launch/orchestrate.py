@@ -26,7 +26,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any, Callable, Collection, Literal, Sequence
 
-import yaml
+from remus_msgs_py.params import dump_yaml
 
 from ..faults import ProcessState, process_actions
 from ..metrics import RunMetrics
@@ -164,7 +164,7 @@ def cpus_for(spec: ProcessSpec, plan: RunPlan) -> tuple[int, ...] | None:
 def node_specs(plan: RunPlan) -> list[ProcessSpec]:
     """Write the resolved scenario and the params files; the suite's process specs (dynamics last)."""
     scenario_file = plan.run_dir / 'scenario.yaml'
-    scenario_file.write_text(yaml.safe_dump(resolved_mapping(plan.scenario), sort_keys=False),
+    scenario_file.write_text(dump_yaml(resolved_mapping(plan.scenario), sort_keys=False),
                              encoding='utf-8')
     params = node_parameters(plan.scenario, scenario_file=scenario_file, run_dir=plan.run_dir,
                              mode=plan.mode, rate=plan.rate, participants=participants(plan),

@@ -10,12 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Mapping, Sequence
 
-import yaml
-
 from remus_msgs_py import contract as c
 from remus_msgs_py.lockstep import clock_interval
 from remus_msgs_py.paramfile import params_file
-from remus_msgs_py.params import to_mapping
+from remus_msgs_py.params import dump_yaml, to_mapping
 
 from ..recording.recorder import LockstepParams, RecorderParams
 from ..scenario import Scenario
@@ -95,7 +93,7 @@ def recorder_process(scenario: Scenario, run_dir: Path, bag: Path, *, mode: Mode
                                 absent=tuple(absent), at_start=start_topics(absent)))
     files = run_dir / 'recorder.params.yaml'
     doc = params_file('/**', {**to_mapping(params), 'use_sim_time': True})
-    files.write_text(yaml.safe_dump(doc, sort_keys=True), encoding='utf-8')
+    files.write_text(dump_yaml(doc), encoding='utf-8')
     return ProcessSpec('recorder', (console_command('remus-recorder'), '--ros-args',
                                     '--params-file', str(files), *remaps),
                        participant=RECORDER_PARTICIPANT, lag=RECORDER_LAG if lockstep else 0,

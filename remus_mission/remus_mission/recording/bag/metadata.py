@@ -22,7 +22,7 @@ from typing import Any
 
 import yaml
 
-from remus_msgs_py.params import parse_yaml
+from remus_msgs_py.params import dump_yaml, parse_yaml
 
 from .errors import BagError
 
@@ -104,13 +104,13 @@ def bag_metadata(*, file_name: str, topics: Sequence[TopicCount], start_ns: int 
 
 def serialized_metadata(metadata: Mapping[str, Any]) -> str:
     """YAML text for the `serialized_metadata` key of the `rosbag2` record."""
-    return str(yaml.safe_dump(dict(metadata), sort_keys=False, default_flow_style=False,
+    return str(dump_yaml(dict(metadata), sort_keys=False, default_flow_style=False,
                               width=1 << 16))
 
 
 def metadata_yaml(metadata: Mapping[str, Any]) -> str:
     """A bag directory's metadata.yaml text (as rosbag2 `MetadataIo::write_metadata`)."""
-    return str(yaml.safe_dump({'rosbag2_bagfile_information': dict(metadata)},
+    return str(dump_yaml({'rosbag2_bagfile_information': dict(metadata)},
                               sort_keys=False, default_flow_style=False, width=1 << 16))
 
 
