@@ -313,8 +313,7 @@ def test_replay_paces_by_rate_skips_the_offset_remaps_drives_clock_and_loops(tmp
                                    stdout=subprocess.DEVNULL, stderr=err_file, text=True,
                                    start_new_session=True)
         try:  # playing once it has said what it leaves out (on a loaded machine, seconds after start)
-            wait_until(lambda: 'not selected' in log.read_text(), 60, 'the looping replay starting')
-            time.sleep(2.0)
+            wait_until(lambda: 'pass 2 of' in log.read_text(), 60, 'the replay looping')
         finally:
             rc, _, _ = stop(looping)
     err = log.read_text()

@@ -308,6 +308,8 @@ class Player(Node):
         first = self.info.start_ns or 0
         while True:
             self.report.passes += 1
+            if self.report.passes > 1:  # a looping replay says so, once per pass
+                self.get_logger().info(f'pass {self.report.passes} of {self.bag}')
             steps = plan_steps(iter_raw(self.bag, names), self.options, first_ns=first,
                                latched=self.latched)
             if not self._play_pass(executor, steps, stop):
