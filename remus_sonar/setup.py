@@ -22,6 +22,7 @@ setup(
     entry_points={
         'console_scripts': [
             'remus-sonar = remus_sonar.node:main',
+            'remus-sonar-detector = remus_sonar.detector_node:main',
         ],
     },
 )

@@ -75,7 +75,7 @@ def install_env(install: Path) -> dict[str, str]:
 def test_the_executables_are_read_from_every_setup_py():
     assert EXECUTABLES['remus_mission'] >= {'remus-sim', 'remus-mission', 'remus-recorder', 'remus-foxglove'}
     assert {p: EXECUTABLES[p] for p in ('remus_dynamics', 'remus_sonar', 'remus_autopilot')} == {
-        'remus_dynamics': {'remus-dynamics'}, 'remus_sonar': {'remus-sonar'},
+        'remus_dynamics': {'remus-dynamics'}, 'remus_sonar': {'remus-sonar', 'remus-sonar-detector'},
         'remus_autopilot': {'remus-autopilot'}}
     assert 'remus_msgs_py' not in EXECUTABLES
 

@@ -23,9 +23,12 @@ after ``lockstep.resend_period`` delivers it, so the run equals one without the 
 realtime no one gets it. Planar runs only.
 
 Command watchdog (realtime): after ``watchdog.centre_after`` wall seconds without a rudder
-command the rudder is centred (0 rad) instead of held; after ``silence_timeout`` the node writes
-``realtime.json`` (with a ``watchdog`` object) and ends with exit code 3, which ends the run
-("no rudder command on ... for S s"). A command ends the centring.
+command the rudder is centred (0 rad) instead of held; after ``silence_timeout`` it aborts: it
+stops stepping, writes ``realtime.json`` (with a ``watchdog`` object) and publishes a last
+``/diagnostics`` with ``contract.HEALTH_ABORTED`` set, level ERROR and the reason ("no rudder
+command on ... for S s") as its message, on which remus-mission ends the mission ``aborted``. If
+no ``complete``/``aborted`` status follows within another ``silence_timeout`` (no mission node),
+it ends with exit code 3 and that reason. A command ends the centring.
 
 It stops stepping when the mission status says ``complete`` or ``aborted`` or after
 ``duration``, and keeps spinning until it is stopped. A silent participant ends the node with
@@ -157,6 +160,8 @@ class DynamicsNode(Node):
                                              'aborted_t': None}
         self.dropped_states = 0
         self.silence_at_return = 0.0
+        self.abort_reason = ''  # the watchdog's, once it aborted
+        self.abort_deadline: float | None = None  # [monotonic s] for a mission node to end it
         if self.p.mode == 'realtime':  # issue 13: how well the loop keeps up, step by step
             self.health = RealtimeHealth(self.p.dt / self.p.rate)
             self.diag_pub = self.create_publisher(DiagnosticArray, c.DIAGNOSTICS.name,
@@ -251,7 +256,7 @@ class DynamicsNode(Node):
                 self.health.answered(round(ns / self.dt_ns), time.monotonic())
             self.silence_at_return = time.monotonic() - self.last_rudder_at
             self.last_rudder_at = time.monotonic()
-            if self.watchdog != 'hold':
+            if self.watchdog != 'hold' and not self.abort_reason:  # (an abort stays one)
                 self.on_silence(self.last_rudder_at)
             return
         if self.awaiting is not None:
@@ -300,6 +305,8 @@ class DynamicsNode(Node):
 
     def on_status(self, msg: DiagnosticStatus) -> None:
         state = status_from_msg(msg).get('state', '')
+        if state in ('complete', 'aborted'):
+            self.abort_deadline = None  # a watchdog abort, if any, was taken
         if state in ('complete', 'aborted') and not self.stopped:
             self.stopped = True
             self.report_health(final=True)
@@ -381,6 +388,9 @@ class DynamicsNode(Node):
                                + '; '.join(missing))
             return
         if self.stopped:
+            if self.abort_deadline is not None and now > self.abort_deadline:
+                raise NodeExit(3, f'{self.abort_reason}; no mission node ended the mission on it '
+                                  f'within {self.p.silence_timeout:g} s')
             return
         if self.p.mode == 'realtime':
             self.realtime_tick(now)
@@ -402,11 +412,12 @@ class DynamicsNode(Node):
         summary = self.health_summary()
         msg = DiagnosticArray()
         msg.header.stamp = Time(nanoseconds=c.stamp_ns(self.t())).to_msg()
-        level = max(self.health.level(), 0 if self.watchdog == 'hold' else 1)
+        level = max(self.health.level(), {'hold': 0, 'centre': 1, 'abort': 2}[self.watchdog])
         status = DiagnosticStatus(level=bytes([level]), name=c.HEALTH_STATUS,
-                                  message=(f"lateness p99 {summary['lateness_ms']['p99'] or 0:.2f} ms, "
-                                           f"{summary['held_steps']} held, {summary['late_steps']} late "
-                                           f"of {summary['steps']} steps"),
+                                  message=self.abort_reason or (
+                                      f"lateness p99 {summary['lateness_ms']['p99'] or 0:.2f} ms, "
+                                      f"{summary['held_steps']} held, {summary['late_steps']} late "
+                                      f"of {summary['steps']} steps"),
                                   hardware_id='remus-sim')
         status.values = [KeyValue(key=k, value=v) for k, v in flat(summary)]
         msg.status = [status]
@@ -453,12 +464,14 @@ class DynamicsNode(Node):
             w['longest_silence_s'] = max(w['longest_silence_s'], silence)
             w['aborted_t'] = self.t()
             self.stopped = True
-            self.report_health(final=True)
-            raise NodeExit(3, f'no rudder command on {self.rudder_sub.topic_name} for {silence:.1f} s '
-                              f'(is remus-autopilot running?); the watchdog aborted the mission at '
-                              f't={self.t()} s after holding the rudder'
-                              + (f' {self.p.watchdog.centre_after:g} s and centring it'
-                                 if w['centrings'] else ''))
+            self.abort_reason = (f'no rudder command on {self.rudder_sub.topic_name} for {silence:.1f} s '
+                                 f'(is remus-autopilot running?); the watchdog aborted the mission at '
+                                 f't={self.t()} s after holding the rudder'
+                                 + (f' {self.p.watchdog.centre_after:g} s and centring it'
+                                    if w['centrings'] else ''))
+            self.abort_deadline = now + self.p.silence_timeout
+            self.get_logger().error(self.abort_reason)
+            self.report_health(final=True)  # the mission node ends the mission on it
 
     def destroy_node(self) -> None:
         try:
@@ -470,6 +483,8 @@ class DynamicsNode(Node):
     def realtime_tick(self, now: float) -> None:
         """Realtime: the first tick publishes the initial state, every later one integrates first."""
         self.on_silence(now)
+        if self.stopped:  # the watchdog aborted
+            return
         if self.health is not None and now - self.diag_at >= self.p.diagnostics_period:
             self.report_health()
         if now < self.next_tick:

@@ -14,7 +14,9 @@ so the same numbers come out whichever way a run was made. Distances are metres,
   zero command (e.g. 1e-14 rad on a straight leg) is counted as a bang by the plain definition;
 * time at saturation: rows with the rudder at its limit, times the step;
 * psi_oa statistics: largest |psi_oa| and when, mean |psi_oa| while active, active time and
-  the number of avoidance episodes (maximal runs of steps with psi_oa != 0).
+  the number of avoidance episodes (maximal runs of steps with psi_oa != 0);
+* moving obstacles (:mod:`.cpa`): the closest point of approach, which is also their clearance,
+  and the collision test at each logged state with the obstacle where it is then.
 """
 from __future__ import annotations
 
@@ -25,8 +27,13 @@ from typing import Any, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from remus_sonar.motion import Motion
+
+from .cpa import Approach, closest_approaches, collides_moving, with_approaches
+
 __all__ = ['RUDDER_DEADBAND', 'RunMetrics', 'Track', 'avoidance_episodes', 'clearance', 'collides',
-           'compute_metrics', 'cross_track_by_leg', 'in_hull', 'rudder_reversals', 'saturated']
+           'compute_metrics', 'cross_track_by_leg', 'in_hull', 'leg_cross_track', 'rudder_reversals',
+           'saturated']
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -45,6 +52,8 @@ class Track:
     hull_length: float
     hull_diameter: float
     rudder_limit: float
+    motions: tuple[Motion | None, ...] = ()
+    """How each obstacle moves (None or left out: it stands)."""
 
 
 @dataclass(frozen=True)
@@ -75,6 +84,7 @@ class RunMetrics:
     psi_oa_episodes: int = 0
     psi_oa_first_time: float | None = None
     nearest_obstacle: str | None = None
+    cpa: tuple[Approach, ...] = ()
 
     def as_json(self) -> dict[str, Any]:
         """Plain JSON data; angles in degrees where the key says ``_deg``."""
@@ -87,6 +97,9 @@ class RunMetrics:
         d['cte_max'] = list(self.cte_max)
         d['cte_rms'] = list(self.cte_rms)
         d['psi_oa_max_deg'] = math.degrees(d.pop('psi_oa_max'))
+        cpa = d.pop('cpa')
+        if cpa:  # only with moving obstacles: [{name, distance, time}]
+            d['cpa'] = list(cpa)
         return d
 
 
@@ -96,7 +109,8 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
                     completed: bool) -> RunMetrics:
     """All metrics of one run from its logged columns (shape (n,) each)."""
     pos = np.column_stack([north, east])
-    clear = tuple(clearance(pos, pts) for pts in track.obstacle_points)
+    cpa = closest_approaches(track, t, pos)  # moving obstacles only (cpa.py)
+    clear = with_approaches(track, tuple(clearance(pos, pts) for pts in track.obstacle_points), cpa)
     cmax, crms = cross_track_by_leg(track, pos, waypoint.astype(np.intp))
     k = int(np.argmax(np.abs(psi_oa))) if len(psi_oa) else 0
     sat = saturated(rudder, track.rudder_limit)
@@ -114,7 +128,10 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
         clearance=clear,
         min_clearance=min(clear) if clear else None,
         collision=any(collides(pos, psi, pts, track.hull_length, track.hull_diameter)
-                      for pts in track.obstacle_points),
+                      for k, pts in enumerate(track.obstacle_points)
+                      if k >= len(track.motions) or track.motions[k] is None) or collides_moving(
+            track, t, pos, psi, lambda dn, de, c, s: in_hull(dn, de, c, s, track.hull_length,
+                                                             track.hull_diameter)),
         cte_max=cmax, cte_rms=crms,
         rudder_reversals=rudder_reversals(rudder),
         rudder_reversals_deadband=rudder_reversals(rudder, RUDDER_DEADBAND),
@@ -128,6 +145,7 @@ def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatA
         psi_oa_episodes=avoidance_episodes(psi_oa),
         psi_oa_first_time=float(t[np.argmax(active)]) if np.any(active) else None,
         nearest_obstacle=track.obstacle_names[int(np.argmin(clear))] if clear else None,
+        cpa=cpa,
     )
 
 
@@ -211,15 +229,25 @@ def cross_track_by_leg(track: Track, pos: FloatArray, waypoint: npt.NDArray[np.i
     cmax: list[float | None] = []
     crms: list[float | None] = []
     for j, (o, w) in enumerate(zip(origins, track.waypoints)):
-        rows = pos[waypoint == j]
-        leg = np.subtract(w, o)
-        length = float(np.hypot(*leg))
-        if len(rows) == 0 or length == 0.0:
+        cte = leg_cross_track(o, w, pos[waypoint == j])
+        if cte is None:
             cmax.append(None)
             crms.append(None)
             continue
-        rel = rows - np.asarray(o)
-        cte = (rel[:, 0] * leg[1] - rel[:, 1] * leg[0]) / length
         cmax.append(float(np.max(np.abs(cte))))
         crms.append(float(np.sqrt(np.mean(cte ** 2))))
     return tuple(cmax), tuple(crms)
+
+
+def leg_cross_track(origin: tuple[float, float], waypoint: tuple[float, float],
+                    rows: FloatArray) -> FloatArray | None:
+    """Signed cross-track error [m] of the positions ``rows`` (shape (k, 2)) to the leg from
+    ``origin`` to ``waypoint``; None for no rows or a leg of zero length. (Also folded chunk by
+    chunk by :mod:`.analysis.metrics_fold`.)"""
+    leg = np.subtract(waypoint, origin)
+    length = float(np.hypot(*leg))
+    if len(rows) == 0 or length == 0.0:
+        return None
+    rel = rows - np.asarray(origin)
+    cte: FloatArray = (rel[:, 0] * leg[1] - rel[:, 1] * leg[0]) / length
+    return cte

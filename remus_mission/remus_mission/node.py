@@ -29,6 +29,12 @@ intervals to mission.json (``degraded``, :func:`remus_autopilot.degraded.degrade
 as the runner's summary) and, under ``autopilot.on_sonar_loss: abort``, aborts at that state
 (the trajectory ends there, as the runner's does, whatever state came in meanwhile).
 
+In realtime it also reads ``/diagnostics``: when the dynamics' command watchdog aborts
+(``contract.HEALTH_ABORTED`` set), the mission ends ``aborted`` with the watchdog's reason ("no
+rudder command on /remus/rudder for S s ...") once it has taken the state of the abort (the
+dynamics' last; or after ``finish_timeout`` if that state is lost), and the files are written at
+once (the silent autopilot's answers are not waited for).
+
 A 3-D (``vertical``) scenario's trajectory has the 3-D runner's columns
 (:data:`~remus_mission.runner3d.COLUMNS3D`): the state's depth, pitch, heave, pitch rate and
 surge, the 3-D debug vector's commands, and the applied fins, moved from the state's applied
@@ -58,7 +64,7 @@ from remus_msgs_py.params import ConfigError
 from remus_msgs_py.ros.convert3d import state3d_from_ned_cdr
 from remus_msgs_py.ros.qos import topic_profile
 from remus_msgs_py.ros.rosparams import declare_mapping
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Path as PathMsg
 from sensor_msgs.msg import JointState
 from std_msgs.msg import Float64MultiArray, Header
@@ -67,6 +73,7 @@ from visualization_msgs.msg import MarkerArray
 from .results import INT_COLUMNS
 from .runner import COLUMNS
 from .runner3d import COLUMNS3D, table3d_from_messages
+from .obstacles import points_at
 from .scenario import find_scenario, load_scenario
 
 __all__ = ['MissionNode', 'ROW_WINDOW', 'TrajectoryFile', 'main', 'write_json_atomic']
@@ -158,10 +165,15 @@ class MissionNode(Node):
             JointState, c.RUDDER.name, self.on_rudder, topic_profile(c.RUDDER), raw=True)
         self.debug_sub = self.create_subscription(Float64MultiArray, c.DEBUG.name, self.on_debug,
                                                   topic_profile(c.DEBUG), raw=True)
+        if opts['mode'] == 'realtime':  # the dynamics' watchdog abort (lockstep has no health)
+            self.create_subscription(DiagnosticArray, c.DIAGNOSTICS.name, self.on_diagnostics,
+                                     topic_profile(c.DIAGNOSTICS))
 
         self.path_pub.publish(path_msg(start, wps))
         self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
                                                    [o.points for o in self.s.obstacles]))
+        self.motions = self.s.obstacle_motions if self.s.moving else ()  # issue 12: re-published
+        self.next_markers = 1.0  # [s] of simulation time: moving obstacles' markers once a second
         self.j = 0
         # rows not yet written (stamp order) and the answers not yet joined to a written row
         self.rows: dict[int, list[float]] = {}
@@ -194,6 +206,8 @@ class MissionNode(Node):
         self.degraded: dict[int, str] = {}  # stamp -> why the answer to it was degraded
         self.degraded_now = ''
         self.abort_ns: int | None = None
+        self.answers_expected = True  # False once the autopilot is known silent (watchdog abort)
+        self.watchdog_abort: tuple[int, str, float] | None = None  # (stamp, reason, wall) to end at
         self.publish_status('waiting')
         self.get_logger().info(f'scenario {self.s.name} ({self.s.mode} mode): {len(wps)} waypoints, '
                                f'{len(self.s.obstacles)} obstacles, {opts["mode"]}'
@@ -221,6 +235,10 @@ class MissionNode(Node):
         first = self.last_ns < 0
         self.last_ns = ns
         self.t = t
+        if self.motions and t >= self.next_markers:
+            self.next_markers = t + 1.0
+            self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
+                                                       points_at(self.s.obstacles, self.motions, t)))
         j = self.j
         los = line_of_sight(self.track, j, x[0], x[1], self.guidance)
         self.rows[ns] = [t, x[0], x[1], x[2], x[3], x[4], math.nan, 0.0, float(j), math.nan, math.nan, 0.0]
@@ -238,6 +256,9 @@ class MissionNode(Node):
             self.get_logger().info(f'waypoint {j} reached at t={t} s')
         if int(round(t / self.s.dt)) >= self.steps:
             self.finish('aborted', f'duration {self.s.duration} s elapsed')
+            return
+        if self.watchdog_abort is not None and ns >= self.watchdog_abort[0]:
+            self.finish('aborted', self.watchdog_abort[1])
             return
         self.acknowledge(ns)
 
@@ -316,6 +337,26 @@ class MissionNode(Node):
             self.degraded_now = decision.reason
             self.publish_status('running')
 
+    def on_diagnostics(self, msg: DiagnosticArray) -> None:
+        """Realtime: the dynamics' health; its watchdog's abort ends the mission aborted."""
+        for status in msg.status:
+            if status.name != c.HEALTH_STATUS or self.outcome is not None:
+                continue
+            aborted = next((kv.value for kv in status.values if kv.key == c.HEALTH_ABORTED), '')
+            if aborted and self.watchdog_abort is None:
+                try:
+                    ns = c.stamp_ns(float(aborted))
+                except (ValueError, OverflowError):
+                    self.bad.drop(ConvertError(f'{c.DIAGNOSTICS.name}: {c.HEALTH_ABORTED}={aborted!r}, '
+                                               'expected a time [s]'))
+                    continue
+                self.answers_expected = False
+                self.watchdog_abort = (ns,
+                                       status.message or f'command watchdog abort at t={aborted} s',
+                                       time.monotonic())
+                if self.last_ns >= self.watchdog_abort[0]:  # else on that state (on_state)
+                    self.finish('aborted', self.watchdog_abort[1])
+
     # -- the end -----------------------------------------------------------------------------
 
     def finish(self, state: str, reason: str = '') -> None:
@@ -330,12 +371,15 @@ class MissionNode(Node):
             self.write_progress(now)
         if self.written:
             return
+        wd = self.watchdog_abort
+        if self.outcome is None and wd is not None and now - wd[2] > self.finish_timeout:
+            self.finish('aborted', wd[1])  # the abort's own state never came (lost)
         if self.outcome is None:
             self.write_rows(self.ready_rows())
             return
         have_all = self.n_missing == 0 and all(k in self.rudders for k in self.rows) and (
             not self.debug_seen or (self.n_missing_debug == 0 and all(k in self.debugs for k in self.rows)))
-        if have_all or now - self.finished_at > self.finish_timeout:
+        if have_all or not self.answers_expected or now - self.finished_at > self.finish_timeout:
             self.write_outputs()
 
     def write_progress(self, now: float) -> None:

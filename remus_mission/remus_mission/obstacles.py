@@ -4,6 +4,10 @@ A ``width x length`` obstacle at corner (north, east) is a grid of points 1 m ap
 points towards north and ``length`` towards east (the appendix's ``owidth`` along X and
 ``olgth`` along Y). A spec may instead list its points.
 
+An obstacle may move (issue 12, item 7): ``velocity: [vn, ve]`` [m/s] or ``track: {speed,
+waypoints}`` (:mod:`remus_sonar.motion`), the whole cluster displaced rigidly from where it is
+written (its place at t = 0). Planar scenarios only.
+
 A 3-D scenario's :class:`World` adds the solid shapes of :mod:`remus_sonar.world` (sampled into
 points) and the seabed; its 2-D clusters stand at the start depth (see :func:`compile_world`).
 """
@@ -15,9 +19,11 @@ from typing import Literal, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from remus_sonar.motion import ConstantVelocity, Motion, WaypointTrack
 from remus_sonar.world import Seabed, Shape, sample_obstacles
 
-__all__ = ['Obstacle', 'ObstacleSpec', 'World', 'compile_obstacles', 'compile_world']
+__all__ = ['Obstacle', 'ObstacleSpec', 'World', 'compile_obstacles', 'compile_world',
+           'points_at']
 
 
 @dataclass(frozen=True)
@@ -27,7 +33,8 @@ class ObstacleSpec:
     ``north``/``east`` [m] is the cluster's south-west corner (its first point); ``width`` and
     ``length`` count points (1 m apart) along north and east; ``spacing`` [m] changes the pitch.
     ``target_strength`` [dB] is what the realistic sonar's detection sees of each of its points
-    (None: the sonar's default; remus_sonar.realism).
+    (None: the sonar's default; remus_sonar.realism). ``velocity`` ``[vn, ve]`` [m/s] or
+    ``track`` (a :class:`~remus_sonar.motion.WaypointTrack`) make it move; neither: it stands.
     """
 
     name: str = ''
@@ -38,6 +45,8 @@ class ObstacleSpec:
     spacing: float = 1.0
     points: tuple[tuple[float, float], ...] = ()
     target_strength: float | None = None
+    velocity: tuple[float, float] | None = None
+    track: WaypointTrack | None = None
 
     def __post_init__(self) -> None:
         has_corner = self.north is not None and self.east is not None
@@ -47,6 +56,15 @@ class ObstacleSpec:
             raise ValueError(f'width and length must be >= 1, got {self.width} x {self.length}')
         if self.spacing <= 0.0:
             raise ValueError(f'spacing must be > 0 m, got {self.spacing}')
+        if self.velocity is not None and self.track is not None:
+            raise ValueError('give an obstacle a velocity or a track, not both')
+
+    @property
+    def motion(self) -> Motion | None:
+        """How it moves (:mod:`remus_sonar.motion`); None: it stands still."""
+        if self.velocity is not None:
+            return ConstantVelocity(*self.velocity)
+        return self.track
 
 
 @dataclass(frozen=True)
@@ -110,3 +128,17 @@ def compile_world(planar: Sequence[Obstacle], shapes: Sequence[Shape], shape_nam
     owners.append(sampled.shape + len(planar))
     return World(tuple(o.name for o in planar) + tuple(shape_names),
                  np.ascontiguousarray(np.vstack(parts)), np.concatenate(owners), seabed, tuple(shapes))
+
+
+def points_at(obstacles: Sequence[Obstacle], motions: Sequence[Motion | None], t: float
+              ) -> list[npt.NDArray[np.float64]]:
+    """Each obstacle's points (shape (n, 2) NED [m]) at ``t`` [s]; ``motions`` one per obstacle
+    (None: it stands, its points as they are)."""
+    out = []
+    for o, m in zip(obstacles, motions):
+        if m is None:
+            out.append(o.points)
+        else:
+            d_north, d_east = m.displacement(t)
+            out.append(o.points + np.array([d_north, d_east]))
+    return out

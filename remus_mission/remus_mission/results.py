@@ -38,7 +38,8 @@ def metrics_track(s: Scenario) -> Track:
                  obstacle_names=tuple(o.name for o in s.obstacles),
                  obstacle_points=tuple(o.points for o in s.obstacles),
                  hull_length=s.vehicle.length, hull_diameter=s.vehicle.diameter,
-                 rudder_limit=math.radians(s.autopilot.heading.rudder_limit_deg))
+                 rudder_limit=math.radians(s.autopilot.heading.rudder_limit_deg),
+                 motions=s.obstacle_motions if s.moving else ())
 
 
 def metrics_track3d(s: Scenario) -> Track3D:

@@ -16,6 +16,10 @@ ping the autopilot follows :func:`remus_autopilot.degraded.on_ping` (``keep_trac
 avoidance; ``abort``: that step is the last). The rudder command becomes the applied fin angle
 through :func:`remus_dynamics.faults.apply_rudder_faults`. remus-sonar, remus-autopilot and
 remus-dynamics call the same functions, so a lockstep run with faults equals this one.
+
+Moving obstacles (issue 12, item 7, :mod:`remus_sonar.motion`): the ping at step i places them
+at t = i dt (:func:`remus_sonar.sonar.ping_moving`); remus-sonar keys its pings on the same t.
+A scenario without them pings exactly as before.
 """
 from __future__ import annotations
 
@@ -36,7 +40,7 @@ from remus_msgs_py.contract import stamp_ns
 from remus_sonar.faults import ping_lost
 from remus_sonar.latency import DelayLine, delivered, latency_ns, sent
 from remus_sonar.realism import noise_reach
-from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_quiet, ping_real
+from remus_sonar.sonar import NO_QUIET_ZONE, Contacts, Sonar, ping_moving, ping_quiet, ping_real
 
 from .scenario import Scenario
 
@@ -97,7 +101,7 @@ def compile_scenario(s: Scenario) -> Simulation:
     if s.sonar.realism.enabled:  # noise may bring a return from beyond the reach into it
         reach = min(s.sonar.max_range, reach + noise_reach(s.sonar.realism, s.sonar.range_resolution))
     sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0,
-                              target_strength=s.point_target_strength)
+                              target_strength=s.point_target_strength, moving=s.moving_points())
     model = linear_steering(s.vehicle)
     current = Current(s.current.north, s.current.east)
     stepper = make_stepper(s.dynamics.integrator, model, s.dt, substeps=s.dynamics.substeps,
@@ -126,12 +130,15 @@ def run(sim: Simulation) -> RunLog:
     log_state, log_command = states.append, commands.append
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
     real, seed = sonar.realism.enabled, sim.scenario.seed
+    moving = sonar.moving is not None
     line = delay_line(sim.scenario)
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
             if real:  # remus_sonar.realism: every draw keyed on (seed, step i, point)
-                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
+                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach, t=t)
+            elif moving:  # moving obstacles where they are at t
+                fresh, quiet = ping_moving(sonar, quiet, x.north, x.east, x.psi, t, reach)
             else:
                 fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
@@ -172,6 +179,7 @@ def _run_faulted(sim: Simulation) -> RunLog:
     reached: list[tuple[int, float]] = []
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
     real, seed = sonar.realism.enabled, s.seed
+    moving = sonar.moving is not None
     completed = False
     line = delay_line(s)
     for i in range(sim.steps + 1):
@@ -181,7 +189,9 @@ def _run_faulted(sim: Simulation) -> RunLog:
             if lost:
                 fresh = Contacts.empty()
             elif real:
-                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach)
+                fresh, quiet = ping_real(sonar, quiet, x.north, x.east, x.psi, seed, i, reach, t=t)
+            elif moving:
+                fresh, quiet = ping_moving(sonar, quiet, x.north, x.east, x.psi, t, reach)
             else:
                 fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period

@@ -23,6 +23,11 @@ beside the thesis clusters, which stand at the start depth; ``seabed:``
 refused, as are a seabed grid not covering the waypoints' area grown by the sonar range, a
 depth waypoint at or below the seabed and a speed outside the vehicle's ``surge`` range.
 
+**Moving obstacles** (issue 12, item 7): an ``obstacles`` entry may carry ``velocity: [vn, ve]``
+[m/s] or ``track: {speed, waypoints}`` (:class:`remus_mission.obstacles.ObstacleSpec`,
+:mod:`remus_sonar.motion`); the sonar pings it where it is at the ping's time. Planar scenarios
+only, and not in ``remus-sim batch`` yet; a scenario without them resolves as before.
+
 **Faults** (issue 13): ``faults:`` a list of spec strings (``sonar:blackout=60:120``, ...),
 parsed by :mod:`remus_mission.faults` into :attr:`Scenario.faults`; none by default, and a
 scenario without them resolves as before (docs/faults.md). Planar scenarios only.
@@ -41,6 +46,7 @@ import numpy.typing as npt
 from remus_autopilot.params import AutopilotParams, default_autopilot_data
 from remus_dynamics.params import DynamicsParams, VehicleParams, default_vehicle_data
 from remus_msgs_py.params import ConfigError, build, load_yaml, merge, to_mapping
+from remus_sonar.motion import Motion, MovingPoints, moving_points
 from remus_sonar.sonar import SonarParams, default_sonar_data
 from remus_sonar.world import BoxObstacle, Shape, obstacle_from_mapping, seabed_from_mapping
 
@@ -184,6 +190,25 @@ class Scenario:
                        for o in self.obstacle_specs] or [math.nan])
         return ts[self.point_owner] if len(self.obstacle_specs) else np.empty(0)
 
+    @property
+    def obstacle_motions(self) -> tuple[Motion | None, ...]:
+        """How each obstacle moves (:mod:`remus_sonar.motion`), None for one that stands."""
+        return tuple(o.motion for o in self.obstacle_specs)
+
+    @property
+    def moving(self) -> bool:
+        """True when any obstacle moves."""
+        return any(m is not None for m in self.obstacle_motions)
+
+    def moving_points(self) -> MovingPoints | None:
+        """The moving obstacles' points among :attr:`points` (None when none moves)."""
+        motions = self.obstacle_motions
+        moving = [m for m in motions if m is not None]
+        index = np.cumsum([m is not None for m in motions]) - 1
+        per_obstacle = np.where([m is not None for m in motions], index, -1).astype(np.intp)
+        return moving_points(self.points, per_obstacle[self.point_owner] if len(motions)
+                             else np.empty(0, np.intp), moving)
+
 
 def _modes() -> dict[str, Any]:
     ref = resources.files('remus_mission').joinpath('data', 'modes.yaml')
@@ -213,6 +238,8 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     data = merge(data, overrides or {})
     faults = parse_faults(data.get('faults') or [], source)
     data = {k: v for k, v in data.items() if k != 'faults'}
+    if data.get('vertical') is True:
+        _refuse_moving_3d(data.get('obstacles'), source)
     data, shapes, seabed_data = _split_world(data, source)
     blocks = {k: data.get(k, {}) for k in OVERRIDE_BLOCKS}
     for key, block in blocks.items():
@@ -277,6 +304,16 @@ def _split_world(data: Mapping[str, Any], source: str
             planar.append(e)
     out['obstacles'] = planar
     return out, shapes, seabed
+
+
+def _refuse_moving_3d(entries: Any, source: str) -> None:
+    """Moving obstacles are planar so far: a ``vertical: true`` file's ``obstacles[k]`` with a
+    ``velocity`` or ``track`` is refused, naming it by its index in the file."""
+    for k, e in enumerate(entries if isinstance(entries, list) else []):
+        for key in ('velocity', 'track'):
+            if isinstance(e, Mapping) and key in e:
+                raise ConfigError(source, f'obstacles[{k}].{key}', 'moving obstacles are planar '
+                                  'so far (docs/world.md); a vertical: true scenario takes none')
 
 
 def _refuse_3d_keys(spec: ScenarioFile, shapes: list[tuple[int, str, Shape]], seabed: Any,
@@ -377,6 +414,16 @@ def require_ideal_sonar(s: Scenario, command: str) -> None:
         raise ConfigError(s.source, 'sonar.latency', f'the sonar latency is not in remus-sim '
                           f'{command} yet (its vectorised core uses each ping at once); run it '
                           'with remus-sim local, run or run-batch')
+    if s.moving:
+        raise ConfigError(s.source, _first_motion(s), f'moving obstacles are not in '
+                          f'remus-sim {command} yet (its vectorised core culls fixed points); run '
+                          'them with remus-sim local, run or run-batch')
+
+
+def _first_motion(s: Scenario) -> str:
+    """The field of the first moving obstacle's motion, ``obstacles[k].velocity|track``."""
+    k = next(i for i, m in enumerate(s.obstacle_motions) if m is not None)
+    return f"obstacles[{k}].{'velocity' if s.obstacle_specs[k].velocity is not None else 'track'}"
 
 
 def _check_legs(spec: ScenarioFile, source: str) -> None:
@@ -451,7 +498,7 @@ def resolved_mapping(s: Scenario) -> dict[str, Any]:
         'start': _planar_keys(to_mapping(s.start), s.vertical, ('depth',)),
         'waypoints': [_planar_keys(to_mapping(w), s.vertical, ('depth', 'altitude', 'speed'))
                       for w in s.waypoints],
-        'obstacles': [_without(to_mapping(o), {'target_strength': None}) for o in s.obstacle_specs],
+        'obstacles': [_without(to_mapping(o), _STANDING) for o in s.obstacle_specs],
         'obstacle_layout': s.obstacle_layout,
         'dt': s.dt, 'duration': s.duration, 'current': to_mapping(s.current),
         'vehicle': to_mapping(s.vehicle),
@@ -478,6 +525,10 @@ _IDEAL_SONAR = {k: v for k, v in to_mapping(SonarParams(1.0, 1.0)).items()
                 if k in ('detection', 'measurement', 'clutter', 'occlusion')}
 """The realistic sonar's blocks at their defaults (all off): left out of a resolved mapping, so
 a scenario that uses none of them resolves as it did before they existed."""
+
+
+_STANDING = {'target_strength': None, 'velocity': None, 'track': None}
+"""An obstacle's optional keys at their defaults: left out, so it resolves as before they existed."""
 
 
 def _without(d: dict[str, Any], defaults: Mapping[str, Any]) -> dict[str, Any]:

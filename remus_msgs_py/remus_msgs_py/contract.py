@@ -16,7 +16,7 @@ from typing import Literal, NamedTuple
 
 __all__ = [
     'ACK', 'CLOCK', 'DEBUG', 'DEBUG3D_FIELDS', 'DEBUG_FIELDS', 'DebugValues', 'DebugValues3D',
-    'DIAGNOSTICS', 'HEALTH_STATUS', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
+    'DIAGNOSTICS', 'HEALTH_STATUS', 'HEALTH_ABORTED', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
     'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_ENDED', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
@@ -186,19 +186,26 @@ PATH = Topic('/remus/mission/path', 'nav_msgs/msg/Path', LATCHED, FRAME_MAP, 're
              'waypoints, ENU [m], orientation = track heading of the leg ending there.')
 OBSTACLES = Topic('/remus/mission/obstacles', 'visualization_msgs/msg/MarkerArray', LATCHED, FRAME_MAP,
                   'remus-mission', 'Obstacle points for viewers: one CUBE_LIST marker per obstacle '
-                  '(ns "obstacles", id = obstacle index, text-free), points ENU [m].')
+                  '(ns "obstacles", id = obstacle index, text-free), points ENU [m]; re-published '
+                  'once a second of simulation time while obstacles move, each where it is then.')
 STATUS = Topic('/remus/mission/status', 'diagnostic_msgs/msg/DiagnosticStatus', STATUS_QOS, '',
                'remus-mission', 'Mission progress: published on every change; values STATUS_KEYS; '
                'level OK while running/complete, ERROR when aborted. The dynamics stops stepping '
                'on complete or aborted; the launcher stops the run.')
 HEALTH_STATUS = 'remus_dynamics: realtime'
 """The name of the realtime health's DiagnosticStatus on :data:`DIAGNOSTICS`."""
+HEALTH_ABORTED = 'watchdog.aborted_t'
+"""The :data:`HEALTH_STATUS` value key that the dynamics' command watchdog sets, to the simulated
+time [s] of its abort (empty until then). That status's level is then ERROR and its message the
+reason; remus-mission ends the mission ``aborted`` with that reason (issue 13)."""
 DIAGNOSTICS = Topic('/diagnostics', 'diagnostic_msgs/msg/DiagnosticArray', STREAM, '', 'remus-dynamics',
                     'Realtime runs only (the ROS convention for health): about once a wall second, '
                     "one DiagnosticStatus named 'remus_dynamics: realtime' whose values are the "
                     'flattened realtime summary (lateness_ms.p50/p99/max, command_age_ms.*, '
                     'command_age_steps.*, held_steps, late_steps, late_commands, dropped_commands, '
-                    'steps); level WARN past 1 % late or 10 % held steps. Stamp = simulation time.')
+                    'steps); level WARN past 1 % late or 10 % held steps. Stamp = simulation time. A '
+                    'command-watchdog abort sets HEALTH_ABORTED (level ERROR, message the reason); '
+                    'remus-mission then ends the mission aborted.')
 POINTS = Topic('/remus/sonar/points', 'sensor_msgs/msg/PointCloud2', STREAM, FRAME_SONAR, 'remus-sonar',
                'Detected points of one ping (fields POINT_FIELDS), height 1, dense; stamp = the state pinged. '
                'Height LOST_PING_HEIGHT (0), width 0: the ping was lost (a sonar fault).')
@@ -227,19 +234,43 @@ SPEED_COMMAND = Topic('/remus/speed_command', 'geometry_msgs/msg/TwistStamped', 
                       '[m/s] in base_link, every other field 0; the dynamics turns it into '
                       'propeller thrust (feed-forward). Stamp = the state it answers.')
 
+IMAGE_ENCODINGS = ('mono8', '8UC1', 'mono16', '16UC1', '32FC1', '64FC1')
+"""``sensor_msgs/Image`` encodings a :data:`SONAR_IMAGE` reader takes (one channel each;
+remus-sonar writes ``mono8`` by default, or ``32FC1``)."""
+IMAGE_LAYOUT = ('beam', 'bin')
+"""Layout of a :data:`SONAR_IMAGE`: row = beam, column = range bin. Row k is the beam at the
+REP-103 bearing (side - k) * bearing step [rad, positive to port], so row 0 is the port-most
+beam and row ``side`` is dead ahead (side = (height - 1) / 2); column j is the range bin centred
+at j * range step [m], column 0 at the sonar. Bearing and range steps are the sonar's
+``bearing_resolution_deg`` and ``range_resolution``; height = 2 side + 1 beams over the field of
+view (side = the field of view's half in steps, rounded half up; the full circle when the sonar
+applies none), width = max_range / range step + 1 bins (rounded half up). remus-sonar's pixel is
+the number of returns in the cell (``mono8`` saturates at 255): 0 where the ping saw nothing."""
+LOST_IMAGE_HEIGHT = 0
+"""A :data:`SONAR_IMAGE` of height 0 and width 0 (no data) marks a lost ping, as
+:data:`LOST_PING_HEIGHT` does for the cloud: the detector answers it with the lost-ping cloud."""
+SONAR_IMAGE = Topic('/remus/sonar/image', 'sensor_msgs/msg/Image', STREAM, FRAME_SONAR, 'remus-sonar',
+                    'One ping as a polar intensity image (layout IMAGE_LAYOUT, encodings '
+                    'IMAGE_ENCODINGS), stamp = the state pinged; only with the sonar\'s '
+                    'image.publish. remus-sonar-detector turns it (or a real FLS driver\'s image, '
+                    'remapped) into the POINTS and SCAN contacts. Height LOST_IMAGE_HEIGHT (0), '
+                    'width 0: the ping was lost.')
+
 TOPICS: tuple[Topic, ...] = (CLOCK, STATE, STATE_NED, POSE, PATH, OBSTACLES, STATUS, POINTS, SCAN,
                              RUDDER, DEBUG, ACK, DIAGNOSTICS)
 """Every contract topic of a planar run (what a recorder records)."""
 TOPICS3D: tuple[Topic, ...] = (STERN_PLANE, SPEED_COMMAND)
 """The topics only a 3-D (``vertical``) run adds to :data:`TOPICS`; a planar run has none of them."""
+TOPICS_IMAGE: tuple[Topic, ...] = (SONAR_IMAGE,)
+"""The topic only a sonar-image run (``remus-sim run --sonar-image``) adds to :data:`TOPICS`."""
 
 
 def topic_by_name(name: str) -> Topic:
     """The contract entry for ``name``; raises KeyError naming the known topics."""
-    for topic in TOPICS + TOPICS3D:
+    for topic in TOPICS + TOPICS3D + TOPICS_IMAGE:
         if topic.name == name:
             return topic
-    known = ', '.join(t.name for t in TOPICS + TOPICS3D)
+    known = ', '.join(t.name for t in TOPICS + TOPICS3D + TOPICS_IMAGE)
     raise KeyError(f'{name!r} is not a contract topic (known: {known})')
 
 

@@ -7,6 +7,10 @@ bow. Bearings follow the thesis: radians, positive to starboard (clockwise seen 
 Obstacles are a point set, shape (n, 2) of NED ``[north, east]`` in metres: the thesis models
 a w x l obstacle as points 1 m apart. One ping over 100 000 points costs a few vectorised numpy
 passes; the arctangent is only taken for the points already known to be in range.
+
+Moving obstacles (issue 12, item 7; :mod:`.motion`): their points are pinged where they are at
+the ping's time by :func:`ping_moving`, beside the stationary ones, which keep the grid and the
+quiet zones; a sonar without moving points never takes that path.
 """
 from __future__ import annotations
 
@@ -22,11 +26,13 @@ import numpy.typing as npt
 from remus_msgs_py.params import build, load_yaml, merge
 
 from .grid import PointGrid
+from .motion import MovingPoints
 from .realism import (ClutterParams, DetectionParams, MeasurementParams, OcclusionParams,
                       RealismParams, sense)
 
 __all__ = ['Contacts', 'NO_QUIET_ZONE', 'QuietZone', 'Sonar', 'Sonar3DParams', 'SonarParams',
-           'default_sonar_data', 'load_sonar', 'ping', 'ping_quiet', 'ping_real', 'quantise',
+           'default_sonar_data', 'load_sonar', 'ping', 'ping_moving', 'ping_quiet', 'ping_real',
+           'quantise',
            'sonar_from_mapping']
 
 FloatArray = npt.NDArray[np.float64]
@@ -127,6 +133,8 @@ class Sonar:
     ``quiet_zones`` False makes :func:`ping_quiet` learn nothing (every ping does the work, as a
     straight port of Appendix A would; the benchmarks' baseline). ``realism`` and the per-point
     ``target_strength`` [dB] (NaN: the detection block's default) serve :func:`ping_real`.
+    ``moving`` holds the moving obstacles' points (None: none moves); the ``grid`` then holds
+    the others, ``stationary`` (their indices among all points) numbering them.
     """
 
     max_range: float
@@ -140,20 +148,30 @@ class Sonar:
     quiet_zones: bool = True
     realism: RealismParams = RealismParams()
     target_strength: FloatArray | None = None
+    moving: MovingPoints | None = None
+    stationary: npt.NDArray[np.intp] | None = None
 
     @staticmethod
     def from_params(params: SonarParams, points: FloatArray, cell: float | None = None,
-                    target_strength: FloatArray | None = None) -> 'Sonar':
+                    target_strength: FloatArray | None = None,
+                    moving: MovingPoints | None = None) -> 'Sonar':
         """Compile ``params`` with obstacle ``points`` (shape (n, 2), NED [m]) and optionally
-        each point's ``target_strength`` [dB] (NaN or None: the detection block's default).
+        each point's ``target_strength`` [dB] (NaN or None: the detection block's default) and
+        the ``moving`` ones among them (:func:`.motion.moving_points`; pinged by
+        :func:`ping_moving` only).
 
-        The points are indexed in a grid of ``cell`` [m] squares: a quarter of the range the
-        pings will ask for works well (default: a quarter of the sonar's range).
+        The stationary points are indexed in a grid of ``cell`` [m] squares: a quarter of the
+        range the pings will ask for works well (default: a quarter of the sonar's range).
         """
         pts = np.asarray(points, dtype=np.float64).reshape(-1, 2)
+        stationary = None
+        if moving is not None:
+            stationary = np.setdiff1d(np.arange(len(pts), dtype=np.intp), moving.point)
+            pts = pts[stationary]
         grid = PointGrid(np.ascontiguousarray(pts[:, 0]), np.ascontiguousarray(pts[:, 1]),
                          cell if cell is not None else params.max_range / 4.0)
-        ts = np.full(len(pts), params.detection.target_strength)
+        ts = np.full(len(pts) + (0 if moving is None else len(moving.point)),
+                     params.detection.target_strength)
         if target_strength is not None:
             given = np.asarray(target_strength, dtype=np.float64).reshape(-1)
             if given.shape != ts.shape:
@@ -162,11 +180,12 @@ class Sonar:
         return Sonar(params.max_range, math.radians(params.field_of_view_deg) / 2.0,
                      math.radians(params.bearing_resolution_deg), params.range_resolution,
                      params.apply_field_of_view, params.wrap_bearing, params.ping_period, grid,
-                     realism=params.realism, target_strength=ts)
+                     realism=params.realism, target_strength=ts, moving=moving,
+                     stationary=stationary)
 
     @property
     def points(self) -> FloatArray:
-        """The obstacle points, shape (n, 2) NED [m]."""
+        """The obstacle points of the grid (the stationary ones), shape (n, 2) NED [m]."""
         return np.column_stack([self.grid.north, self.grid.east])
 
 
@@ -182,7 +201,8 @@ def ping(sonar: Sonar, north: float, east: float, psi: float,
 
 
 def ping_real(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: float,
-              seed: int, step: int, max_range: float | None = None) -> tuple[Contacts, 'QuietZone']:
+              seed: int, step: int, max_range: float | None = None, *,
+              t: float | None = None) -> tuple[Contacts, 'QuietZone']:
     """The realistic sonar's ping at simulation ``step`` of a run seeded ``seed``: the ideal
     ping's exact returns, through :func:`.realism.sense` (shadows, Pd, noise, clutter), then
     wrapped and quantised as :func:`ping` does. Clutter returns carry point index -1.
@@ -190,8 +210,14 @@ def ping_real(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: 
     Every draw depends on (seed, step, point) only (:mod:`.draws`), and a return is shadowed
     only by nearer ones, so a caller that asks for ``max_range`` [m] gets exactly the returns
     of the full ping whose true range is within it (clutter always spans the whole fan): the
-    runner asks for the avoidance law's relevance range plus :func:`.realism.noise_reach`."""
-    exact, quiet = ping_quiet(sonar, quiet, north, east, psi, max_range, exact=True)
+    runner asks for the avoidance law's relevance range plus :func:`.realism.noise_reach`.
+    With moving obstacles the ping's time ``t`` [s] places them (:func:`ping_moving`)."""
+    if sonar.moving is None:
+        exact, quiet = ping_quiet(sonar, quiet, north, east, psi, max_range, exact=True)
+    else:
+        if t is None:
+            raise ValueError('ping_real: a sonar with moving obstacles needs the ping time t')
+        exact, quiet = ping_moving(sonar, quiet, north, east, psi, t, max_range, exact=True)
     ts = sonar.target_strength
     point_ts = ts[exact.point] if ts is not None else np.full(len(exact), sonar.realism.detection.target_strength)
     rng, brg, point = sense(sonar.realism, seed, step, exact.range, exact.bearing, exact.point,
@@ -246,6 +272,53 @@ def ping_quiet(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi:
     if sonar.bearing_resolution > 0.0:
         brg = quantise(brg, sonar.bearing_resolution)
     return Contacts(rng, brg, idx), quiet
+
+
+def ping_moving(sonar: Sonar, quiet: 'QuietZone', north: float, east: float, psi: float,
+                t: float, max_range: float | None = None, *,
+                exact: bool = False) -> tuple[Contacts, 'QuietZone']:
+    """:func:`ping_quiet` of a sonar with moving obstacles at the ping's time ``t`` [s].
+
+    The stationary points go through :func:`ping_quiet` (grid, quiet zone) unquantised, the
+    moving ones, placed at ``t`` (:meth:`.motion.MovingPoints.at`), through the same steps in
+    the same order (range, Appendix A's bearing, wrap, field of view); the contacts are merged
+    in ascending point order, as one grid would give them, then quantised. So a moving
+    obstacle with zero velocity gives the stationary ping's contacts bit for bit (tested).
+    """
+    assert sonar.moving is not None and sonar.stationary is not None
+    fixed, quiet = ping_quiet(sonar, quiet, north, east, psi, max_range, exact=True)
+    reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
+    if not sonar.moving.near(t, north, east, reach):  # open water: the stationary ones only
+        return _quantised(sonar, fixed.range, fixed.bearing, sonar.stationary[fixed.point],
+                          exact), quiet
+    p_north, p_east = sonar.moving.at(t)
+    d_north = p_north - north
+    d_east = p_east - east
+    dist2 = d_north * d_north + d_east * d_east
+    keep = (dist2 <= reach * reach).nonzero()[0]
+    brg = np.arctan2(d_east[keep], d_north[keep]) - psi  # Appendix A: atan2(..) - psi
+    if sonar.wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    if sonar.apply_field_of_view:
+        in_fan = (np.abs(brg) - sonar.half_fov <= 0.0).nonzero()[0]
+        keep, brg = keep[in_fan], brg[in_fan]
+    point = np.concatenate([sonar.stationary[fixed.point], sonar.moving.point[keep]])
+    order = np.argsort(point, kind='stable')
+    rng = np.concatenate([fixed.range, np.sqrt(dist2[keep])])[order]
+    brg = np.concatenate([fixed.bearing, brg])[order]
+    return _quantised(sonar, rng, brg, point[order], exact), quiet
+
+
+def _quantised(sonar: Sonar, rng: FloatArray, brg: FloatArray, point: npt.NDArray[np.intp],
+               exact: bool) -> Contacts:
+    """The contacts, quantised as :func:`ping_quiet` does unless ``exact``."""
+    if exact or rng.shape[0] == 0:
+        return Contacts(rng, brg, point)
+    if sonar.range_resolution > 0.0:
+        rng = quantise(rng, sonar.range_resolution)
+    if sonar.bearing_resolution > 0.0:
+        brg = quantise(brg, sonar.bearing_resolution)
+    return Contacts(rng, brg, point)
 
 
 _NOTHING = Contacts.empty()

@@ -11,6 +11,7 @@ point, and the 2-D ping's grid index (grid.py) serves the 3-D ping unchanged. Th
 not sampled: it is met by beams (:meth:`FlatSeabed.ray_range` and its siblings), analytically
 for flat and plane seabeds, by marching for a gridded one. The file format of
 :class:`GridSeabed` (ESRI ASCII grid) and the sampling are described in docs/world.md.
+Obstacles that move (planar scenarios, issue 12) are :mod:`.motion`'s.
 """
 from __future__ import annotations
 

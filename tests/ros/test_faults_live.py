@@ -2,7 +2,8 @@
 lockstep equal ``remus-sim local`` bit for bit and rerun identically; ``autopilot:kill`` with
 ``--restart autopilot`` completes in realtime, with the gap in the bag and the health report; a
 SIGSTOPped sonar in lockstep fails the run naming the sonar; a SIGSTOPped autopilot in realtime
-is met by the dynamics' watchdog (centred, then aborted), naming the autopilot."""
+is met by the dynamics' watchdog (centred, then aborted), which ends the mission aborted with its
+reason and the run cleanly (exit 1, the bag whole)."""
 from __future__ import annotations
 
 import json
@@ -11,10 +12,13 @@ import subprocess
 from pathlib import Path
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticStatus
+from rclpy.serialization import deserialize_message
 from remus_mission.analysis.bagrun import realtime_health
 from remus_mission.recording.bag import iter_raw
 from remus_msgs_py import contract as c
 from remus_msgs_py.cdr import read_float64_array
+from remus_msgs_py.ros.convert import status_from_msg
 
 from .conftest import assert_no_orphans, run_sim, sim_command, sim_env
 from .test_faults import _local, _nodes
@@ -83,21 +87,35 @@ def test_a_stopped_sonar_in_lockstep_fails_the_run_naming_the_sonar(tmp_path):
     assert_no_orphans(run_dir)  # the stopped sonar was continued, then stopped
 
 
-def test_a_stopped_autopilot_in_realtime_is_centred_then_aborted_by_the_watchdog(tmp_path):
+def test_a_stopped_autopilot_in_realtime_is_centred_then_the_watchdog_ends_the_mission_aborted(tmp_path):
     run_dir = tmp_path / 'run'
     proc = run_sim(['run', 'appendix_a', '--mode', 'realtime', '--rate', '5', '--run-dir', str(run_dir),
-                    '--no-record', '--timeout', '2', '--param', 'dynamics:watchdog.centre_after:=0.5',
-                    '--fault', 'autopilot:stop=5:1000'], timeout=120)
-    assert proc.returncode == 3, proc.stderr
-    headline = next(ln for ln in proc.stderr.splitlines() if ln.startswith('run failed: '))
-    assert headline.startswith('run failed: the autopilot went silent first (stopped: SIGSTOP); dynamics '
-                               'exited with code 3'), headline
-    assert re.search(r'no rudder command on /remus/rudder for 2\.\d s \(is remus-autopilot running\?\); '
-                     r'the watchdog aborted the mission at t=[\d.]+ s after holding the rudder 0\.5 s '
-                     'and centring it', proc.stderr), proc.stderr
+                    '--timeout', '2', '--param', 'dynamics:watchdog.centre_after:=0.5',
+                    '--fault', 'autopilot:stop=5:1000', '--json'], timeout=120)
+    assert proc.returncode == 1, proc.stderr  # the mission was not completed: no process failed
+    assert 'run failed' not in proc.stderr, proc.stderr
+    reason = (r'no rudder command on /remus/rudder for 2\.\d s \(is remus-autopilot running\?\); '
+              r'the watchdog aborted the mission at t=[\d.]+ s after holding the rudder 0\.5 s '
+              'and centring it$')
+    doc = json.loads(proc.stdout)
+    assert doc['completed'] is False and doc['outcome']['state'] == 'aborted', doc
+    assert re.match(reason, doc['outcome']['reason']), doc['outcome']
+    mission = json.loads((run_dir / 'mission.json').read_text())
+    assert (mission['state'], mission['reason']) == ('aborted', doc['outcome']['reason'])
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['outcome'] == doc['outcome'] and set(summary['run']['exit_codes'].values()) == {0}
     w = json.loads((run_dir / 'realtime.json').read_text())['watchdog']
-    stop_t = json.loads((run_dir / 'summary.json').read_text())['run']['events'][0]['t']
+    stop_t = summary['run']['events'][0]['t']
     assert w['centrings'] == 1 and w['first_centred_t'] >= stop_t
     # about 1.5 s wall centred at 5x: 7.5 s, 120 steps of 0.0625 s (polled every 0.1 s wall)
     assert 60 <= w['centred_steps'] <= 180 and w['aborted_t'] > w['first_centred_t']
+    assert doc['realtime']['watchdog'] == w
+    # the bag is whole: its last health is the file's, its last status the abort, every state in it
+    bag = run_dir / 'run.mcap'
+    assert realtime_health(bag) == doc['realtime']
+    statuses = [status_from_msg(deserialize_message(m.data, DiagnosticStatus))
+                for m in iter_raw(bag, [c.STATUS.name])]
+    assert statuses[-1]['state'] == 'aborted' and statuses[-1]['reason'] == mission['reason']
+    states = [read_float64_array(m.data)[0] for m in iter_raw(bag, [c.STATE_NED.name])]
+    assert len(states) == mission['states'] and states[-1] == w['aborted_t']
     assert_no_orphans(run_dir)

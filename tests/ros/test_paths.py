@@ -91,7 +91,7 @@ def _pids(run_dir: Path, node: str) -> list[int]:
     return node_pids(run_dir, node)
 
 
-def test_a_realtime_run_whose_autopilot_goes_silent_fails_at_the_silence_timeout_naming_it(tmp_path):
+def test_a_realtime_run_whose_autopilot_goes_silent_is_aborted_at_the_silence_timeout_naming_it(tmp_path):
     run_dir = tmp_path / 'run'
     sim = LiveRun(['run', STRAIGHT, '--run-dir', str(run_dir), '--mode', 'realtime', '--rate', '2',
                    '--timeout', '2', '--no-record'])
@@ -106,23 +106,25 @@ def test_a_realtime_run_whose_autopilot_goes_silent_fails_at_the_silence_timeout
         assert stopped
         for pid in stopped:  # alive, in the graph, but it answers nothing any more
             subprocess.run(['kill', '-STOP', str(pid)], check=True)
-        t_silent = time.monotonic()
-        end = t_silent + 30
-        while _pids(run_dir, 'dynamics'):  # the dynamics gives up on its own
-            assert time.monotonic() < end, 'the dynamics did not stop within 30 s of the silence'
+        end = time.monotonic() + 30
+        while not (run_dir / 'mission.json').exists():  # the dynamics' watchdog aborts the mission
+            assert time.monotonic() < end, 'the mission did not end within 30 s of the silence'
             time.sleep(0.05)
     finally:
         for pid in stopped:  # so the launcher's SIGINT reaches it
             subprocess.run(['kill', '-CONT', str(pid)], check=False)
         proc = sim.finish(timeout=60)
-    assert proc.returncode == 3, proc.stderr
-    assert 'dynamics exited with code 3' in proc.stderr, proc.stderr
-    m = re.search(rf'no rudder command on {c.RUDDER.name} for (\d+\.\d) s \(is remus-autopilot running\?\)',
-                  proc.stderr)
-    assert m, proc.stderr
+    assert proc.returncode == 1, proc.stderr  # the mission was not completed; no process failed
+    mission = json.loads((run_dir / 'mission.json').read_text())
+    assert mission['state'] == 'aborted', mission
+    m = re.match(rf'no rudder command on {c.RUDDER.name} for (\d+\.\d) s \(is remus-autopilot running\?\)',
+                 mission['reason'])
+    assert m, mission
     assert 2.0 <= float(m.group(1)) < 4.0  # at the timeout (polled every 0.1 s), not before
-    codes = json.loads((run_dir / 'summary.json').read_text())['run']['exit_codes']
-    assert codes == {**NODES, 'dynamics': 3}, codes  # the others stopped cleanly
+    assert f'mission aborted: {mission["reason"]}' in proc.stdout, proc.stdout
+    summary = json.loads((run_dir / 'summary.json').read_text())
+    assert summary['outcome'] == {'state': 'aborted', 'reason': mission['reason']}
+    assert summary['run']['exit_codes'] == NODES, summary['run']  # every node stopped cleanly
     assert_no_orphans(run_dir)
 
 

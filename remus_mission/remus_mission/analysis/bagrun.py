@@ -10,6 +10,11 @@ recorder stored in the bag's ``remus_sim`` metadata record (key ``scenario``).
 Messages are decoded by the contract's own CDR reader (:func:`remus_msgs_py.cdr.read_float64_array`,
 bit-exact, any layout), so reading a bag needs no ROS installation.
 
+:func:`iter_joined` is the same join streamed: blocks of rows in stamp order, each row final
+once the bag has gone ``window`` steps past it, so a 10-hour bag is read in bounded memory
+(``remus-sim metrics``, :mod:`.bagmetrics`). A message for a stamp already given out (which a
+well-formed bag does not hold) raises :class:`LateMessage`; the caller then reads the bag whole.
+
 A 3-D (``vertical``) scenario's bag holds the 3-D state (``STATE_NED3D_FIELDS``) and the 3-D
 debug vector (``DEBUG3D_FIELDS``); its run has :data:`~remus_mission.runner3d.COLUMNS3D`, joined
 as the mission node joins them (:func:`~remus_mission.runner3d.table3d_from_messages`).
@@ -18,7 +23,7 @@ from __future__ import annotations
 
 from array import array
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any, Iterator, Sequence
 
 import numpy as np
 import numpy.typing as npt
@@ -33,35 +38,55 @@ from ..runner3d import COLUMNS3D, table3d_from_messages
 from ..scenario import Scenario
 from .runbase import Run, RunLoadError, scenario_from_yaml_text
 
-__all__ = ['load_bag_run', 'realtime_health']
+__all__ = ['LateMessage', 'bag_scenario', 'iter_joined', 'load_bag_run', 'realtime_health']
+
+
+def bag_scenario(path: Path, scenario: Scenario | None = None) -> Scenario:
+    """``scenario``, or the one the bag stores, once the bag is known to hold the state and
+    debug topics; RunLoadError naming the file otherwise."""
+    from ..recording.bag import BagError, bag_info
+    try:
+        info = bag_info(path)
+    except BagError as exc:
+        raise RunLoadError(str(exc)) from None
+    if scenario is None:
+        if not info.scenario:
+            raise RunLoadError(f'{path}: the bag has no scenario in its remus_sim metadata '
+                               'record (pass --scenario)')
+        scenario = scenario_from_yaml_text(info.scenario, f'{path} (remus_sim scenario)')
+    names = {t.name for t in info.topics}
+    for topic in (STATE_NED, DEBUG):
+        if topic.name not in names:
+            raise RunLoadError(f'{path}: no {topic.name} topic ({topic.type}); recorded: '
+                               f'{sorted(names)}')
+    return scenario
+
+
+def _widths(scenario: Scenario) -> tuple[int, int]:
+    return ((len(STATE_NED3D_FIELDS), len(DEBUG3D_FIELDS)) if scenario.vertical
+            else (len(STATE_NED_FIELDS), len(DEBUG_FIELDS)))
+
+
+def _arrays(path: Path) -> Iterator[tuple[str, tuple[float, ...]]]:
+    """(topic, values) of every state and debug message, in the bag's order."""
+    from ..recording.bag import BagError, iter_raw
+    try:
+        for msg in iter_raw(path, [STATE_NED.name, DEBUG.name]):
+            try:
+                yield msg.topic, read_float64_array(msg.data)
+            except CdrError as exc:
+                raise RunLoadError(f'{path}: {msg.topic}: {exc}') from None
+    except BagError as exc:
+        raise RunLoadError(str(exc)) from None
 
 
 def load_bag_run(path: Path, *, scenario: Scenario | None = None) -> Run:
     """The :class:`~.runbase.Run` recorded in the MCAP file ``path``; RunLoadError naming it."""
-    from ..recording.bag import BagError, bag_info, iter_raw
-    try:
-        info = bag_info(path)
-        if scenario is None:
-            if not info.scenario:
-                raise RunLoadError(f'{path}: the bag has no scenario in its remus_sim metadata '
-                                   'record (pass --scenario)')
-            scenario = scenario_from_yaml_text(info.scenario, f'{path} (remus_sim scenario)')
-        names = {t.name for t in info.topics}
-        for topic in (STATE_NED, DEBUG):
-            if topic.name not in names:
-                raise RunLoadError(f'{path}: no {topic.name} topic ({topic.type}); recorded: '
-                                   f'{sorted(names)}')
-        n_state, n_debug = ((len(STATE_NED3D_FIELDS), len(DEBUG3D_FIELDS)) if scenario.vertical
-                            else (len(STATE_NED_FIELDS), len(DEBUG_FIELDS)))
-        taken = {STATE_NED.name: _Taken(n_state), DEBUG.name: _Taken(n_debug)}
-        for msg in iter_raw(path, [STATE_NED.name, DEBUG.name]):
-            try:
-                data = read_float64_array(msg.data)
-            except CdrError as exc:
-                raise RunLoadError(f'{path}: {msg.topic}: {exc}') from None
-            taken[msg.topic].add(data)
-    except BagError as exc:
-        raise RunLoadError(str(exc)) from None
+    scenario = bag_scenario(path, scenario)
+    n_state, n_debug = _widths(scenario)
+    taken = {STATE_NED.name: _Taken(n_state), DEBUG.name: _Taken(n_debug)}
+    for topic, data in _arrays(path):
+        taken[topic].add(data)
     s_ns, s_rows = taken[STATE_NED.name].last_per_stamp()
     d_ns, d_rows = taken[DEBUG.name].last_per_stamp()
     _, i_s, i_d = np.intersect1d(s_ns, d_ns, assume_unique=True, return_indices=True)
@@ -90,6 +115,70 @@ class _Taken:
         rows = np.frombuffer(self.values, dtype=np.float64).reshape(-1, self.width)
         unique, first_of_reversed = np.unique(ns[::-1], return_index=True)
         return unique, rows[len(ns) - 1 - first_of_reversed]
+
+
+class LateMessage(Exception):
+    """:func:`iter_joined` met a message for a stamp it had already given out or dropped."""
+
+
+def iter_joined(path: Path, scenario: Scenario, *, block: int = 8192, window: int = 1024
+                ) -> Iterator[tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]]:
+    """:func:`load_bag_run`'s join, streamed: ``(states, answers)`` blocks, shapes (k, state
+    width) and (k, debug width), of the states that have an answer, in stamp order, each stamp
+    with the last message that carried it. A stamp is final once a message ``window`` steps
+    newer came; a block has ``block`` rows (the last one fewer; a bag with fewer rows, one block).
+    RunLoadError as load_bag_run; :class:`LateMessage` if the bag has a message for a final stamp."""
+    n_state, n_debug = _widths(scenario)
+    pending: dict[str, dict[int, tuple[float, ...]]] = {STATE_NED.name: {}, DEBUG.name: {}}
+    width = {STATE_NED.name: n_state, DEBUG.name: n_debug}
+    window_ns = stamp_ns(window * scenario.dt)
+    final, newest, since = -1, -1, 0
+    out: tuple[list[tuple[float, ...]], list[tuple[float, ...]]] = ([], [])
+    given = 0
+    for topic, data in _arrays(path):
+        if len(data) != width[topic]:
+            continue
+        ns = stamp_ns(data[0])
+        if ns <= final:
+            raise LateMessage(f'{path}: {topic} t={data[0]} s came after later stamps were final')
+        pending[topic][ns] = data
+        newest, since = max(newest, ns), since + 1
+        if since >= block and newest - window_ns > final:
+            since, final = 0, newest - window_ns
+            _take(pending, final, out)
+            while len(out[0]) >= block:
+                given += block
+                yield _block(out, block)
+    _take(pending, newest, out)
+    while out[0]:
+        given += min(block, len(out[0]))
+        yield _block(out, block)
+    if not given:
+        raise RunLoadError(f'{path}: no state on {STATE_NED.name} has an answer on {DEBUG.name}')
+
+
+def _take(pending: dict[str, dict[int, tuple[float, ...]]], upto: int,
+          out: tuple[list[tuple[float, ...]], list[tuple[float, ...]]]) -> None:
+    """Move the rows of the stamps <= ``upto`` that have both messages to ``out`` (stamp
+    order) and forget the rest of them."""
+    states, answers = pending[STATE_NED.name], pending[DEBUG.name]
+    for ns in sorted(k for k in states if k <= upto):
+        state = states.pop(ns)
+        answer = answers.pop(ns, None)
+        if answer is not None:
+            out[0].append(state)
+            out[1].append(answer)
+    for ns in [k for k in answers if k <= upto]:
+        del answers[ns]
+
+
+def _block(out: tuple[list[tuple[float, ...]], list[tuple[float, ...]]], block: int
+           ) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The first ``block`` rows of ``out`` as arrays, removed from it."""
+    s = np.array(out[0][:block], dtype=np.float64)
+    d = np.array(out[1][:block], dtype=np.float64)
+    del out[0][:block], out[1][:block]
+    return s, d
 
 
 def realtime_health(path: Path) -> dict[str, Any] | None:

@@ -25,6 +25,7 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from .contact_tracks import draw_contact_tracks
 from .runs import Run
 
 __all__ = ['PlotError', 'compare_figure', 'fan_times', 'run_figure', 'save_figure']
@@ -74,6 +75,7 @@ def _draw_scene(ax: Any, run: Run) -> None:
     pts = s.world.points if s.vertical and s.world is not None else s.points
     if len(pts):
         ax.plot(pts[:, 1], pts[:, 0], 'h', color='green', ms=4, label='obstacles')
+    draw_contact_tracks(ax, run)  # moving obstacles' tracks (issue 12); nothing without
 
 
 def _draw_fans(ax: Any, run: Run, times: Sequence[float], colour: str) -> None:

@@ -87,20 +87,27 @@ def fields_jobs(plan: BatchPlan) -> list[SuiteJob]:
 
 
 def _clearance_and_collision(s: Scenario, north: FloatArray, east: FloatArray, psi: FloatArray,
-                             chunk: int = 1024) -> tuple[float, bool]:
+                             t: FloatArray | None = None, chunk: int = 1024) -> tuple[float, bool]:
     """Vertex clearance [m] and hull collision over every logged state, as the batch core takes
     them: :func:`pair_contacts` with each state a "run" against every obstacle point (the
-    distances computed as the core computes them: point minus vehicle, squared and summed)."""
+    distances computed as the core computes them: point minus vehicle, squared and summed).
+    Moving obstacles (issue 12) are where they are at each state's time ``t`` [s]."""
     pts = s.points
     if len(pts) == 0:
         return math.inf, False
+    moving = s.moving_points() if t is not None else None
     clear2, hit = math.inf, False
     pn, pe = pts[:, 0], pts[:, 1]
     for a in range(0, len(north), chunk):
         n = len(north[a:a + chunk])
         run = np.repeat(np.arange(n, dtype=np.intp), len(pts))
-        dn = np.tile(pn, n) - north[a:a + chunk][run]
-        de = np.tile(pe, n) - east[a:a + chunk][run]
+        qn, qe = np.tile(pn, n), np.tile(pe, n)
+        if moving is not None and t is not None:  # (n, points): the moving ones at their times
+            qn, qe = qn.reshape(n, -1), qe.reshape(n, -1)
+            qn[:, moving.point], qe[:, moving.point] = moving.at_times(t[a:a + chunk])
+            qn, qe = qn.ravel(), qe.ravel()
+        dn = qn - north[a:a + chunk][run]
+        de = qe - east[a:a + chunk][run]
         hull = np.full(n, s.vehicle.length), np.full(n, s.vehicle.diameter)
         m = pair_contacts(RunningMetrics.start(n), run, dn, de, dn * dn + de * de,
                           psi[a:a + chunk], *hull)
@@ -123,7 +130,7 @@ def row_from_run(job: SuiteJob, cols: Mapping[str, FloatArray], outcome: Mapping
         j = max(i - 1, 0)  # the first row's previous position is its own, as in the core
         met = accumulate(met, rudder[i:i + 1], psi_oa[i:i + 1], north[i:i + 1], east[i:i + 1],
                          north[j:j + 1], east[j:j + 1], no, limit)
-    clearance, collided = _clearance_and_collision(s, north, east, cols['psi'])
+    clearance, collided = _clearance_and_collision(s, north, east, cols['psi'], t)
     rows = len(t)
     done = bool(outcome['completed'])
     reached = outcome.get('reached', [])

@@ -1,4 +1,9 @@
-"""``remus-sim metrics RUN``: the metrics of a recorded (MCAP) or in-process (CSV) run."""
+"""``remus-sim metrics RUN``: the metrics of a recorded (MCAP) or in-process (CSV) run.
+
+A planar bag's metrics are streamed (:mod:`..analysis.bagmetrics`): the bag is read a block of
+rows at a time, so a 10-hour bag needs 16 bytes a row beyond a short one's memory (the terms of
+three pairwise sums), and the figures equal the whole run's to the bit. A CSV and a 3-D bag
+are read whole."""
 from __future__ import annotations
 
 import argparse
@@ -7,6 +12,7 @@ from pathlib import Path
 
 from ..analysis.report import format_metrics, metrics_document
 from ..analysis.runs import Run, RunLoadError, load_run, run_metrics
+from ..metrics import RunMetrics
 from ..scenario import find_scenario, load_scenario
 from .errors import UsageError
 
@@ -38,10 +44,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def main(args: argparse.Namespace) -> int:
-    run = read_run(args.run, args.scenario)
-    if run.scenario.vertical:
-        return _main3d(args, run)
-    m = run_metrics(run)
+    streamed = _streamed(args.run, args.scenario)
+    if streamed is None:
+        run = read_run(args.run, args.scenario)
+        if run.scenario.vertical:
+            return _main3d(args, run)
+        m = run_metrics(run)
+    else:
+        run, m = streamed
     health = _realtime(args.run)
     if args.json:
         doc = metrics_document(run, m)
@@ -51,6 +61,25 @@ def main(args: argparse.Namespace) -> int:
     else:
         print(format_metrics(run, m) + ('' if health is None else '\n' + format_realtime(health)))
     return 0
+
+
+def _streamed(path: Path, scenario_arg: str | None) -> tuple[Run, RunMetrics] | None:
+    """A planar bag's run and metrics, streamed; None for a CSV or a 3-D bag (read whole)."""
+    p = Path(path)
+    if not p.exists() or not (p.is_dir() or p.suffix.lower() == '.mcap'):
+        return None  # load_run names the problem
+    from ..analysis.bagmetrics import stream_bag_metrics
+    from ..analysis.bagrun import bag_scenario
+    from ..recording.bag import BagError, bag_file
+    scenario = load_scenario(find_scenario(scenario_arg)) if scenario_arg else None
+    try:
+        bag = bag_file(p) if p.is_dir() else p
+        scenario = bag_scenario(bag, scenario)
+        if scenario.vertical:
+            return None
+        return stream_bag_metrics(bag, scenario)
+    except (BagError, RunLoadError) as exc:
+        raise UsageError(str(exc)) from None
 
 
 def _realtime(path: Path) -> dict | None:

@@ -14,7 +14,8 @@ lists the process faults and restarts.
 e.g. in another network namespace; with ``--discovery-range subnet`` the nodes find each other
 across hosts (docs/two-hosts.md).
 
-Exit codes: 0 mission completed without collision; 1 mission not completed or collision;
+Exit codes: 0 mission completed without collision; 1 mission not completed (also aborted, e.g.
+by the dynamics' command watchdog in realtime: the summary's ``outcome`` says why) or collision;
 3 a process failed (the tail of its log is printed); 130 interrupted; 2 bad input.
 """
 from __future__ import annotations
@@ -106,6 +107,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help='serve the run live over the Foxglove WebSocket protocol on PORT '
                              '(default 8765): every contract topic and /tf (remus-foxglove; needs '
                              'foxglove-sdk, the remus_mission[foxglove] extra)')
+    parser.add_argument('--sonar-image', nargs='?', const='blobs', default=None, metavar='MODE',
+                        choices=('blobs', 'returns'),
+                        help='the sonar publishes each ping as a polar image (/remus/sonar/image) '
+                             'instead of contacts, and remus-sonar-detector makes the contacts from '
+                             'it: MODE blobs (default) one per blob, as from a real driver\'s image; '
+                             'returns every return back, the ideal path (docs/sonar-image.md)')
     group = parser.add_mutually_exclusive_group()
     group.add_argument('--record', type=Path, default=None, metavar='BAG.mcap',
                        help='record the run to this MCAP bag (default: <run folder>/run.mcap)')
@@ -175,8 +182,9 @@ def main(args: argparse.Namespace) -> int:
             print(f'remus-sim run: warning: --rate {args.rate:g} only paces realtime runs; lockstep '
                   'runs as fast as the nodes answer (add --mode realtime)', file=sys.stderr)
         nodes = tuple(n for n in NODE_NAMES if not getattr(args, f'no_{n}'))
+        detector = detector_processes(args, run_dir, scenario)  # --sonar-image: refused first too
         viewer = foxglove_processes(args)  # refused before the recorder touches an old bag
-        extra = recorder_processes(args, run_dir, scenario) + viewer
+        extra = recorder_processes(args, run_dir, scenario) + viewer + detector
         plan = RunPlan(scenario=scenario, run_dir=run_dir, domain_id=lock.domain_id, mode=args.mode,
                        rate=args.rate, nodes=nodes, extra=tuple(extra), timeout=args.timeout,
                        cpus=cpus, wall_limit=args.wall_limit,
@@ -219,6 +227,8 @@ def main(args: argparse.Namespace) -> int:
     health = _realtime_health(run_dir)  # realtime runs only: how well the loop kept up (issue 13)
     if health is not None:
         doc['realtime'] = health
+    outcome = _aborted(args.mode, result.outcome)
+    doc.update(outcome)
     _write_summary(run_dir, {**doc, 'run': run_info})
     if args.json:
         print(json.dumps(json_ready(doc)))
@@ -228,6 +238,8 @@ def main(args: argparse.Namespace) -> int:
         if health is not None:
             from .metrics import format_realtime
             print(format_realtime(health))
+        if outcome:
+            print(f"mission aborted: {outcome['outcome']['reason']}")
         print(f'{states} states in {result.wall:.1f} s wall; run folder {run_dir}', file=sys.stderr)
     planar = metrics.planar if isinstance(metrics, RunMetrics3D) else metrics
     return 0 if planar.completed and not planar.collision else 1
@@ -251,9 +263,13 @@ def _pinning(args: argparse.Namespace, claims: contextlib.ExitStack) -> tuple[in
 def _node_args(args: argparse.Namespace) -> dict[str, tuple[str, ...]]:
     """``--remap`` / ``--param`` as extra ``--ros-args`` per node (:func:`..launch.node_params.node_args`)."""
     try:
-        return node_args(args.remap, args.param)
+        out = node_args(args.remap, args.param)
     except ValueError as exc:
         raise UsageError(str(exc)) from None
+    if getattr(args, 'sonar_image', None):  # the image only; a --param sonar:... still overrides
+        from ..launch.detector_spec import SONAR_IMAGE_ARGS
+        out['sonar'] = (*SONAR_IMAGE_ARGS, *out.get('sonar', ()))
+    return out
 
 
 def _prefixes(args: argparse.Namespace) -> dict[str, tuple[str, ...]]:
@@ -285,10 +301,23 @@ def recorder_processes(args: argparse.Namespace, run_dir: Path, scenario: Scenar
         Path(bag).unlink()
     spec = recorder_process(scenario, run_dir, bag, mode=args.mode, clock_period=args.clock_period,
                             timeout=float(args.timeout), own_autopilot=not args.no_autopilot,
-                            remaps=remaps,
+                            remaps=remaps, image=bool(getattr(args, 'sonar_image', None)),
                             absent=[f'remus-{n}' for n in NODE_NAMES if getattr(args, f'no_{n}')])
     print(f'recording to {bag}', file=sys.stderr)
     return [spec]
+
+
+def detector_processes(args: argparse.Namespace, run_dir: Path, scenario: Scenario) -> list[ProcessSpec]:
+    """remus-sonar-detector of ``--sonar-image MODE`` (none without it;
+    :func:`..launch.detector_spec.detector_process`)."""
+    if not getattr(args, 'sonar_image', None):
+        return []
+    from ..launch.detector_spec import detector_process
+    try:
+        return [detector_process(scenario, run_dir, clustering=args.sonar_image,
+                                 skip_unsubscribed=args.no_record)]
+    except ValueError as exc:
+        raise UsageError(f'--sonar-image: {exc}') from None
 
 
 def foxglove_processes(args: argparse.Namespace) -> list[ProcessSpec]:
@@ -322,6 +351,15 @@ def _realtime_health(run_dir: Path) -> dict[str, Any] | None:
     except (OSError, ValueError) as exc:
         print(f'remus-sim run: warning: {path}: unreadable ({exc}); no realtime figures', file=sys.stderr)
         return None
+
+
+def _aborted(mode: str, mission: dict[str, Any]) -> dict[str, Any]:
+    """A realtime run's ``outcome`` when its mission was aborted (mission.json's state and
+    reason, e.g. the command watchdog's); nothing otherwise, so a lockstep summary stays
+    ``remus-sim local``'s."""
+    if mode != 'realtime' or mission.get('state') != 'aborted':
+        return {}
+    return {'outcome': {'state': 'aborted', 'reason': str(mission.get('reason', ''))}}
 
 
 def _write_summary(run_dir: Path, doc: dict[str, Any]) -> None:

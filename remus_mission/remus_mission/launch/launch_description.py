@@ -38,7 +38,7 @@ __all__ = ['ARGUMENTS', 'LaunchArgument', 'LaunchArgumentError', 'LaunchEntry', 
            'prepare', 'wait_for_mission']
 
 PACKAGE_OF: dict[str, str] = {
-    'remus-dynamics': 'remus_dynamics', 'remus-sonar': 'remus_sonar',
+    'remus-dynamics': 'remus_dynamics', 'remus-sonar': 'remus_sonar', 'remus-sonar-detector': 'remus_sonar',
     'remus-autopilot': 'remus_autopilot', 'remus-mission': 'remus_mission',
     'remus-recorder': 'remus_mission', 'remus-foxglove': 'remus_mission', 'remus-sim': 'remus_mission'}
 """The ament package of each console script (the setup.py entry points; tested against them)."""

@@ -15,6 +15,7 @@ import numpy as np
 from remus_msgs_py.paramfile import params_file
 from remus_msgs_py.params import dump_yaml, to_mapping
 from remus_sonar.latency import latency_steps
+from remus_sonar.motion import motion_json
 
 from ..runner3d import build_autopilot_of, sonar_reach
 from ..scenario import Scenario
@@ -94,6 +95,10 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
                       s.point_target_strength)
         out['sonar'].update(seed=s.seed, dt=s.dt)
         out['sonar']['obstacles']['target_strength'] = [float(v) for v in ts]
+    moving = s.moving_points()
+    if moving is not None:  # issue 12: the sonar places them at the step time t = i dt
+        out['sonar'].update(dt=s.dt)
+        out['sonar']['obstacles']['motion'] = motion_json(moving)
     _add_faults(s, out, mode)
     return out
 

@@ -64,7 +64,8 @@ def start_topics(absent: Sequence[str] = ()) -> tuple[str, ...]:
 
 def recorder_process(scenario: Scenario, run_dir: Path, bag: Path, *, mode: Mode,
                      clock_period: float | None, timeout: float, own_autopilot: bool = True,
-                     remaps: Sequence[str] = (), absent: Sequence[str] = ()) -> ProcessSpec:
+                     remaps: Sequence[str] = (), absent: Sequence[str] = (),
+                     image: bool = False) -> ProcessSpec:
     """Write ``<run_dir>/recorder.params.yaml`` and return the recorder's process spec.
 
     Lockstep: the recorder acknowledges each state once it holds the state, the rudder, the
@@ -75,16 +76,20 @@ def recorder_process(scenario: Scenario, run_dir: Path, bag: Path, *, mode: Mode
     timeout; ``remaps`` are extra ``-r`` rules (:func:`recorder_remaps`); ``absent`` the suite's
     programs the run does not start (``remus-sonar``: the recorder's ``lockstep.absent``). The bag ``bag`` must
     not exist; it gets the run's resolved scenario (``<run_dir>/scenario.yaml``, written by the
-    launcher before any process starts).
+    launcher before any process starts). ``image``: a sonar-image run (``--sonar-image``), whose
+    image topic is recorded and awaited with the contacts.
     """
     lockstep = mode == 'lockstep'
     params = RecorderParams(
         output=str(Path(bag).resolve()), overwrite=False,  # the file is reused by hand later
         # a 3-D run adds its stern-plane and speed commands to the contract's topics
-        topics=RecorderParams().topics + (tuple(t.name for t in c.TOPICS3D) if scenario.vertical else ()),
+        topics=RecorderParams().topics + (tuple(t.name for t in c.TOPICS3D) if scenario.vertical else ())
+        + (tuple(t.name for t in c.TOPICS_IMAGE) if image else ()),
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
+                                per_ping=LockstepParams().per_ping
+                                + (tuple(t.name for t in c.TOPICS_IMAGE) if image else ()),
                                 clock_interval=clock_interval(run_clock_period(
                                     mode, clock_period), scenario.dt),
                                 ack_every=max(1, RECORDER_LAG // 4) if lockstep else 1,
