@@ -30,25 +30,9 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).parent))
-from bench_lockstep import _STAMP  # noqa: E402  (the dynamics log's stepping lines)
+from bench_lockstep import stepping  # noqa: E402  (states and stepping wall from a run folder)
 
 BIN = Path(sys.executable).parent
-
-
-def stepping(run_dir: Path) -> tuple[int, float]:
-    """(states, stepping wall [s]) of a run, from mission.json and the dynamics' log."""
-    start = stop = None
-    for line in (run_dir / 'dynamics.log').read_text().splitlines():
-        m = _STAMP.search(line)
-        if not m:
-            continue
-        if 'starting' in m.group(2):
-            start = float(m.group(1))
-        if 'stopped stepping' in m.group(2) or 'duration' in m.group(2):
-            stop = float(m.group(1))
-    if start is None or stop is None:
-        raise SystemExit(f'{run_dir}/dynamics.log: no stepping start or stop line')
-    return int(json.loads((run_dir / 'mission.json').read_text())['states']), stop - start
 
 
 def run_once(scenario: str, image: str | None, record: bool, dt: float) -> dict[str, float]:

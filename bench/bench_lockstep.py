@@ -297,6 +297,22 @@ def run_ring(steps: int, domain: int, cpus: list[int] | None, record: bool = Fal
 _STAMP = re.compile(r'\[(\d+\.\d+)\] \[remus_dynamics\]: (.*)')
 
 
+def stepping(run_dir: Path) -> tuple[int, float]:
+    """(states, stepping wall [s]) of a run, from mission.json and the dynamics' log lines."""
+    start = stop = None
+    for line in (run_dir / 'dynamics.log').read_text().splitlines():
+        m = _STAMP.search(line)
+        if not m:
+            continue
+        if 'starting' in m.group(2):
+            start = float(m.group(1))
+        if 'stopped stepping' in m.group(2) or 'duration' in m.group(2):
+            stop = float(m.group(1))
+    if start is None or stop is None:
+        raise SystemExit(f'{run_dir}/dynamics.log: no stepping start or stop line')
+    return int(json.loads((run_dir / 'mission.json').read_text())['states']), stop - start
+
+
 def steady_rate(seen: list[tuple[float, float]], sim: float, dt: float) -> float:
     """Steps/s between the progress samples nearest 10 % and 90 % of the mission's ``sim``
     time [s]: the suite's rate without its start and end, compared with the ring's over the same
@@ -345,18 +361,7 @@ def run_suite(scenario: str, domain: int, cpus: list[int] | None, record: bool,
                     os.environ[k] = v
         if not result.ok:
             raise SystemExit(f'suite run failed: {result.message}\n' + (run_dir / 'dynamics.log').read_text()[-2000:])
-        start = stop = None
-        for line in (run_dir / 'dynamics.log').read_text().splitlines():
-            m = _STAMP.search(line)
-            if not m:
-                continue
-            if 'starting' in m.group(2):
-                start = float(m.group(1))
-            if 'stopped stepping' in m.group(2) or 'duration' in m.group(2):
-                stop = float(m.group(1))
-        mission = json.loads((run_dir / 'mission.json').read_text())
-    steps = mission['states']
-    wall = stop - start
+        steps, wall = stepping(run_dir)
     sim = (steps - 1) * s.dt
     return {'steps': steps, 'wall': wall, 'steps_per_s': steps / wall, 'rtf': sim / wall,
             'steady_steps_per_s': steady_rate(seen, sim, s.dt),
