@@ -13,6 +13,8 @@ from typing import Any, Literal, Mapping
 
 from remus_msgs_py.params import build, load_yaml, merge
 
+from .range_rate import RangeRateParams
+
 __all__ = ['AutopilotParams', 'AvoidanceParams', 'DepthControlParams', 'GuidanceParams',
            'HeadingParams', 'SpeedParams', 'VerticalAvoidanceParams', 'autopilot_from_mapping',
            'default_autopilot_data', 'load_autopilot']
@@ -225,6 +227,9 @@ class AutopilotParams:
     on_sonar_loss: Literal['keep_track', 'abort'] = 'keep_track'
     """What to do while the contacts of a lost ping are held (:mod:`remus_autopilot.degraded`):
     steer the track without avoidance, or abort the mission."""
+    range_rate: RangeRateParams | None = None
+    """Contacts tracked ping to ping and the closing-contact avoidance option
+    (:mod:`remus_autopilot.range_rate`, issue 12 item 8); None or ``enabled: false``: the thesis."""
 
 
 def default_autopilot_data() -> dict[str, Any]:

@@ -33,6 +33,7 @@ import numpy.typing as npt
 
 from remus_autopilot.autopilot import Autopilot, Command, build_autopilot, initial_state, step
 from remus_autopilot.degraded import degraded_intervals, on_ping
+from remus_autopilot.range_rate import NO_TRACKS, avoidance_contacts, track_contacts
 from remus_dynamics.faults import apply_rudder_faults, initial_rudder_faults
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
@@ -98,6 +99,9 @@ def compile_scenario(s: Scenario) -> Simulation:
                          [(w.north, w.east) for w in s.waypoints],
                          [w.watch_radius for w in s.waypoints])
     reach = min(s.sonar.max_range, ap.avoidance.relevance_range)
+    rr = s.autopilot.range_rate
+    if rr is not None and rr.enabled:  # the tracker needs contacts long before the window
+        reach = s.sonar.max_range
     if s.sonar.realism.enabled:  # noise may bring a return from beyond the reach into it
         reach = min(s.sonar.max_range, reach + noise_reach(s.sonar.realism, s.sonar.range_resolution))
     sonar = Sonar.from_params(s.sonar, s.points, cell=reach / 4.0,
@@ -131,6 +135,9 @@ def run(sim: Simulation) -> RunLog:
     sonar, ap, reach = sim.sonar, sim.autopilot, sim.sonar_reach
     real, seed = sonar.realism.enabled, sim.scenario.seed
     moving = sonar.moving is not None
+    rr = sim.scenario.autopilot.range_rate
+    rr = rr if rr is not None and rr.enabled else None
+    tracks, speed = NO_TRACKS, sim.scenario.vehicle.speed
     line = delay_line(sim.scenario)
     for i in range(sim.steps + 1):
         t = i * sim.dt
@@ -142,6 +149,13 @@ def run(sim: Simulation) -> RunLog:
             else:
                 fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
+            if rr is not None:  # remus_autopilot.range_rate: tracked at the ping, then handed on
+                c, s_ = math.cos(x.psi), math.sin(x.psi)
+                tracks, est = track_contacts(rr, tracks, t, x.north, x.east, x.psi,
+                                             speed * c - x.v * s_, speed * s_ + x.v * c,
+                                             fresh.range, fresh.bearing)
+                fresh = Contacts(*avoidance_contacts(rr, tracks, est, x.north, x.east, x.psi,
+                                                     fresh.range, fresh.bearing), fresh.point)
             if line is None:
                 contacts = fresh
             else:

@@ -54,7 +54,8 @@ from .faults import Faults, parse_faults
 from .obstacles import Obstacle, ObstacleSpec, World, compile_obstacles, compile_world
 
 __all__ = ['Mode', 'Scenario', 'ScenarioFile', 'StartPose', 'Waypoint', 'builtin_scenarios',
-           'find_scenario', 'load_scenario', 'require_planar', 'resolved_mapping',
+           'find_scenario', 'load_scenario', 'require_ideal_sonar', 'require_no_range_rate',
+           'require_planar', 'resolved_mapping',
            'scenario_from_mapping']
 
 Mode = Literal['thesis', 'corrected']
@@ -341,6 +342,9 @@ def _check_vertical(s: Scenario, source: str) -> None:
     if s.sonar.latency:
         raise ConfigError(source, 'sonar.latency', 'the sonar latency is planar so far '
                           '(docs/sonar-realism.md); set it to 0 in a vertical scenario')
+    if _range_rate_on(s):
+        raise ConfigError(source, 'autopilot.range_rate.enabled', 'the range-rate option is planar '
+                          'so far (docs/world.md); switch it off in a vertical scenario')
     if s.vehicle.diving is None or s.vehicle.surge is None:
         raise ConfigError(source, 'vehicle.diving' if s.vehicle.diving is None else 'vehicle.surge',
                           'vertical: true needs the vehicle\'s diving and surge blocks')
@@ -418,6 +422,22 @@ def require_ideal_sonar(s: Scenario, command: str) -> None:
         raise ConfigError(s.source, _first_motion(s), f'moving obstacles are not in '
                           f'remus-sim {command} yet (its vectorised core culls fixed points); run '
                           'them with remus-sim local, run or run-batch')
+    require_no_range_rate(s, command)
+
+
+def _range_rate_on(s: Scenario) -> bool:
+    rr = s.autopilot.range_rate
+    return rr is not None and rr.enabled
+
+
+def require_no_range_rate(s: Scenario, command: str) -> None:
+    """Refuse the range-rate avoidance option (issue 12, item 8) where it is not built yet:
+    the autopilot node's answering gate and the vectorised batch core do not track contacts, so
+    ``remus-sim run``, ``run-batch`` and ``batch`` would fly the thesis's law instead."""
+    if _range_rate_on(s):
+        raise ConfigError(s.source, 'autopilot.range_rate.enabled', f'the range-rate option is '
+                          f'in remus-sim local only so far (remus-sim {command} would fly without '
+                          'it: the nodes and the batch core do not track contacts yet)')
 
 
 def _first_motion(s: Scenario) -> str:

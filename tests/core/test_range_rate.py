@@ -138,3 +138,50 @@ def test_a_still_cluster_through_the_quantised_sonar_is_never_taken_for_a_closin
 def test_bad_tracker_settings_are_refused_naming_the_field(kw, message):
     with pytest.raises(ValueError, match=message):
         RangeRateParams(**kw)
+
+
+# -- the option in the in-process runner (remus-sim local) and where it is refused ---------------
+
+def _crossing(**range_rate):
+    from remus_mission.runner import compile_scenario
+    from remus_mission.scenario import find_scenario, load_scenario
+    over = {'autopilot': {'range_rate': range_rate}} if range_rate else None
+    return compile_scenario(load_scenario(find_scenario('crossing_contact'), over))
+
+
+def _vessel_cpa(sim) -> float:
+    from remus_mission.results import summarize
+    from remus_mission.runner import run
+    return next(a.distance for a in summarize(sim.scenario, run(sim)).cpa if a.name == 'vessel')
+
+
+def test_the_predicted_mode_widens_the_crossing_vessels_closest_approach_in_the_runner():
+    base = _vessel_cpa(_crossing())
+    assert _vessel_cpa(_crossing(enabled=False, mode='predicted')) == base  # off: the thesis's law
+    on = _vessel_cpa(_crossing(enabled=True, mode='predicted', horizon=5.0))
+    assert on > base + 1.0, (on, base)
+
+
+@pytest.mark.parametrize('command', ['run', 'run-batch', 'batch'])
+def test_the_nodes_and_the_batch_core_refuse_the_option_in_one_line(command):
+    from remus_mission.scenario import require_ideal_sonar, require_no_range_rate
+    from remus_msgs_py.params import ConfigError
+    check = require_ideal_sonar if command == 'batch' else require_no_range_rate
+    s = load_planar(enabled=True)
+    with pytest.raises(ConfigError, match=r'autopilot\.range_rate\.enabled: the range-rate option '
+                       rf'is in remus-sim local only so far \(remus-sim {command} would fly'):
+        check(s, command)
+    check(load_planar(enabled=False), command)  # off: nothing to refuse
+
+
+def load_planar(**range_rate):
+    from remus_mission.scenario import find_scenario, load_scenario
+    return load_scenario(find_scenario('appendix_a'), {'autopilot': {'range_rate': range_rate}})
+
+
+def test_a_vertical_scenario_refuses_the_option_naming_the_field():
+    from remus_mission.scenario import find_scenario, load_scenario
+    from remus_msgs_py.params import ConfigError
+    with pytest.raises(ConfigError, match=r'autopilot\.range_rate\.enabled: the range-rate option '
+                       'is planar so far'):
+        load_scenario(find_scenario('depth_change'), {'autopilot': {'range_rate': {'enabled': True}}})
