@@ -40,6 +40,7 @@ from remus_sonar.latency import DelayLine, delivered, sent
 
 from .autopilot import Autopilot, AutopilotState, Command, initial_state, step
 from .degraded import SonarLossPolicy, on_ping
+from .range_rate import NO_TRACKS, ContactTracks, RangeRateParams, on_ping as range_rate_ping
 from .autopilot3d import DECISIONS, Autopilot3D, AutopilotState3D, Command3D, initial_state3d, step3d
 
 __all__ = ['Action', 'AnswerGate', 'GatePlan', 'NO_RETURNS3D', 'Older', 'Overdue', 'Pending', 'Reply',
@@ -91,6 +92,12 @@ class GatePlan:
     latency_ns: int = 0
     """The sonar's latency in whole steps, as ns (:func:`remus_sonar.latency.latency_ns`): a
     ping's contacts are used from the first state that much after it; 0: at once."""
+    range_rate: RangeRateParams | None = None
+    """The range-rate option (:mod:`remus_autopilot.range_rate`), None when off: each ping's
+    contacts are tracked at the state they were pinged at (lockstep; realtime: the state
+    answered when they are first used) and the law gets the option's contacts, as the runner."""
+    speed: float = 0.0
+    """[m/s] The vehicle's surge for the tracker (the planar model's constant speed)."""
 
 
 class Pending(NamedTuple):
@@ -145,6 +152,10 @@ class AnswerGate:
     next_ping: float | None = None
     answered: Answered[Reply] = Answered()
     line: DelayLine | None = None
+    tracks: ContactTracks = NO_TRACKS
+    tracked: tuple[Any, Any] = (None, None)
+    """Realtime with the range-rate option: the contacts last tracked (compared by identity)
+    and what they were handed to the law as."""
 
 
 def gate_mission(plan: GatePlan, gate: AnswerGate, ap: Autopilot | Autopilot3D
@@ -260,11 +271,14 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
         return gate, None
     due = ping_due(p.t, gate.next_ping)
     early, held, line = gate.early, gate.held, gate.line
+    tracks = gate.tracks
     if plan.lockstep:
         if due:
             got = early.get(p.ns)
             if got is None:
                 return gate, None
+            if plan.range_rate is not None:
+                tracks, got = _tracked(plan, tracks, p, got)
             if plan.latency_ns:
                 line = sent(_line(plan, gate), p.ns, got)
             else:
@@ -274,8 +288,26 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
         held = gate.latest
     if plan.latency_ns:
         line, held = delivered(_line(plan, replace(gate, line=line)), p.ns, held)
-    reply, state = _step(plan, gate.ap, p, gate.state, held)
+    law, tracked = held, gate.tracked
+    if not plan.lockstep and plan.range_rate is not None:  # tracked once, at the first answer
+        if held is tracked[0]:
+            law = tracked[1]
+        else:
+            tracks, law = _tracked(plan, tracks, p, held)
+            tracked = (held, law)
+    reply, state = _step(plan, gate.ap, p, gate.state, law)
     gate = replace(gate, state=state, pending=None, early=early, held=held, line=line,
                    next_ping=p.t + plan.ping_period if due else gate.next_ping,
-                   answered=Answered(p.ns, reply))
+                   answered=Answered(p.ns, reply), tracks=tracks, tracked=tracked)
     return gate, reply
+
+
+def _tracked(plan: GatePlan, tracks: ContactTracks, p: Pending, got: Any) -> tuple[ContactTracks, Any]:
+    """A planar ping's contacts through the range-rate option at the state ``p`` (the runner's
+    :func:`~remus_mission.runner.run` does the same); a lost ping, or a 3-D one, as it came."""
+    if got is _LOST or got is _NONE or isinstance(got, Returns3D) or plan.range_rate is None:
+        return tracks, got
+    x = cast(VehicleState, p.x)
+    tracks, rng, bearing = range_rate_ping(plan.range_rate, tracks, p.t, x.north, x.east, x.psi,
+                                           plan.speed, x.v, got[0], got[1])
+    return tracks, (rng, bearing)

@@ -97,9 +97,12 @@ class AutopilotNode(Node):
             self.seabed_at = seabed_depth_function(seabed)
         if not float(opts['latency']) >= 0.0:
             raise ConfigError(source, 'latency', f"expected a sonar latency >= 0 s, got {opts['latency']!r}")
+        rr = self.params.range_rate
         self.plan = GatePlan(opts['mode'] == 'lockstep', float(opts['ping_period']),
                              float(opts['contacts_timeout']), self.params.on_sonar_loss,
-                             c.stamp_ns(float(opts['latency'])))
+                             c.stamp_ns(float(opts['latency'])),
+                             rr if rr is not None and rr.enabled and not self.vertical else None,
+                             self.vehicle.speed)
         self.watch_radius = [None if w < 0.0 else float(w) for w in opts['watch_radius']]
         self.gate = AnswerGate()
         self.bad = BadMessages(self.get_logger())

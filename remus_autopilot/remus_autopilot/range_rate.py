@@ -39,7 +39,7 @@ import numpy as np
 import numpy.typing as npt
 
 __all__ = ['ContactTracks', 'Estimates', 'NO_TRACKS', 'RangeRateParams', 'avoidance_contacts',
-           'closing_ranges', 'predicted_contacts', 'track_contacts']
+           'closing_ranges', 'on_ping', 'predicted_contacts', 'track_contacts']
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -202,3 +202,17 @@ def avoidance_contacts(p: RangeRateParams, tracks: ContactTracks, est: Estimates
     if p.mode == 'nearer':
         return closing_ranges(p, rng, est.closing), np.asarray(bearing, dtype=np.float64)
     return predicted_contacts(p, tracks, north, east, psi, rng, bearing)
+
+
+def on_ping(p: RangeRateParams, tracks: ContactTracks, t: float, north: float, east: float,
+            psi: float, u: float, v: float, rng: FloatArray, bearing: FloatArray
+            ) -> tuple[ContactTracks, FloatArray, FloatArray]:
+    """One ping through the option, as the runner and the autopilot node's gate both take it:
+    its contacts seen at ``t`` [s] from the vehicle at ``(north, east)`` [m], heading ``psi``
+    [rad], surge ``u`` and sway ``v`` [m/s] (body frame) are tracked, and the contacts the
+    avoidance law is handed come back with the next tracks."""
+    c, s = math.cos(psi), math.sin(psi)
+    tracks, est = track_contacts(p, tracks, t, north, east, psi, u * c - v * s, u * s + v * c,
+                                 rng, bearing)
+    handed_rng, handed_bearing = avoidance_contacts(p, tracks, est, north, east, psi, rng, bearing)
+    return tracks, handed_rng, handed_bearing

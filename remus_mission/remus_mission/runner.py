@@ -33,7 +33,7 @@ import numpy.typing as npt
 
 from remus_autopilot.autopilot import Autopilot, Command, build_autopilot, initial_state, step
 from remus_autopilot.degraded import degraded_intervals, on_ping
-from remus_autopilot.range_rate import NO_TRACKS, avoidance_contacts, track_contacts
+from remus_autopilot.range_rate import NO_TRACKS, ContactTracks, RangeRateParams, on_ping as rr_on_ping
 from remus_dynamics.faults import apply_rudder_faults, initial_rudder_faults
 from remus_dynamics.integrators import Stepper, make_stepper
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
@@ -150,12 +150,7 @@ def run(sim: Simulation) -> RunLog:
                 fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
             if rr is not None:  # remus_autopilot.range_rate: tracked at the ping, then handed on
-                c, s_ = math.cos(x.psi), math.sin(x.psi)
-                tracks, est = track_contacts(rr, tracks, t, x.north, x.east, x.psi,
-                                             speed * c - x.v * s_, speed * s_ + x.v * c,
-                                             fresh.range, fresh.bearing)
-                fresh = Contacts(*avoidance_contacts(rr, tracks, est, x.north, x.east, x.psi,
-                                                     fresh.range, fresh.bearing), fresh.point)
+                tracks, fresh = _tracked(rr, tracks, t, x, speed, fresh)
             if line is None:
                 contacts = fresh
             else:
@@ -196,6 +191,9 @@ def _run_faulted(sim: Simulation) -> RunLog:
     moving = sonar.moving is not None
     completed = False
     line = delay_line(s)
+    rr = s.autopilot.range_rate
+    rr = rr if rr is not None and rr.enabled else None
+    tracks = NO_TRACKS
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
@@ -209,6 +207,8 @@ def _run_faulted(sim: Simulation) -> RunLog:
             else:
                 fresh, quiet = ping_quiet(sonar, quiet, x.north, x.east, x.psi, reach)
             next_ping = t + sonar.ping_period
+            if rr is not None and not lost:  # a lost ping leaves the tracks as they are
+                tracks, fresh = _tracked(rr, tracks, t, x, s.vehicle.speed, fresh)
             if line is None:
                 contacts = fresh
             else:
@@ -230,6 +230,15 @@ def _run_faulted(sim: Simulation) -> RunLog:
     times = [k * sim.dt for k in range(len(states))]
     return RunLog(_table(sim.dt, states, commands), completed, tuple(reached),
                   tuple(degraded_intervals(times, reasons)))
+
+
+def _tracked(rr: RangeRateParams, tracks: ContactTracks, t: float, x: VehicleState, speed: float,
+             fresh: Contacts) -> tuple[ContactTracks, Contacts]:
+    """The ping's contacts through the range-rate option (:func:`remus_autopilot.range_rate.on_ping`,
+    the planar model's surge being the vehicle's constant ``speed``)."""
+    tracks, rng, bearing = rr_on_ping(rr, tracks, t, x.north, x.east, x.psi, speed, x.v,
+                                      fresh.range, fresh.bearing)
+    return tracks, Contacts(rng, bearing, fresh.point)
 
 
 _STATE_COLUMNS = [VehicleState._fields.index(name) for name in COLUMNS[1:6]]

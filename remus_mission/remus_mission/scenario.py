@@ -432,12 +432,12 @@ def _range_rate_on(s: Scenario) -> bool:
 
 def require_no_range_rate(s: Scenario, command: str) -> None:
     """Refuse the range-rate avoidance option (issue 12, item 8) where it is not built yet:
-    the autopilot node's answering gate and the vectorised batch core do not track contacts, so
-    ``remus-sim run``, ``run-batch`` and ``batch`` would fly the thesis's law instead."""
+    the vectorised batch core does not track contacts, so ``remus-sim batch`` would fly the
+    thesis's law under the option's name."""
     if _range_rate_on(s):
         raise ConfigError(s.source, 'autopilot.range_rate.enabled', f'the range-rate option is '
-                          f'in remus-sim local only so far (remus-sim {command} would fly without '
-                          'it: the nodes and the batch core do not track contacts yet)')
+                          f'not in remus-sim {command} yet (its vectorised core does not track '
+                          'contacts); run it with remus-sim local, run or run-batch')
 
 
 def _first_motion(s: Scenario) -> str:

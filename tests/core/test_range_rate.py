@@ -162,16 +162,13 @@ def test_the_predicted_mode_widens_the_crossing_vessels_closest_approach_in_the_
     assert on > base + 1.0, (on, base)
 
 
-@pytest.mark.parametrize('command', ['run', 'run-batch', 'batch'])
-def test_the_nodes_and_the_batch_core_refuse_the_option_in_one_line(command):
-    from remus_mission.scenario import require_ideal_sonar, require_no_range_rate
+def test_the_batch_core_refuses_the_option_in_one_line():
+    from remus_mission.scenario import require_ideal_sonar
     from remus_msgs_py.params import ConfigError
-    check = require_ideal_sonar if command == 'batch' else require_no_range_rate
-    s = load_planar(enabled=True)
     with pytest.raises(ConfigError, match=r'autopilot\.range_rate\.enabled: the range-rate option '
-                       rf'is in remus-sim local only so far \(remus-sim {command} would fly'):
-        check(s, command)
-    check(load_planar(enabled=False), command)  # off: nothing to refuse
+                       r'is not in remus-sim batch yet \(its vectorised core does not track'):
+        require_ideal_sonar(load_planar(enabled=True), 'batch')
+    require_ideal_sonar(load_planar(enabled=False), 'batch')  # off: nothing to refuse
 
 
 def load_planar(**range_rate):
@@ -185,3 +182,20 @@ def test_a_vertical_scenario_refuses_the_option_naming_the_field():
     with pytest.raises(ConfigError, match=r'autopilot\.range_rate\.enabled: the range-rate option '
                        'is planar so far'):
         load_scenario(find_scenario('depth_change'), {'autopilot': {'range_rate': {'enabled': True}}})
+
+
+def test_the_realtime_gate_tracks_each_ping_once_however_many_states_it_answers():
+    from remus_autopilot.gate import AnswerGate, GatePlan, gate_contacts, gate_mission, gate_state
+    from remus_dynamics.model import VehicleState
+    sim = _crossing(enabled=True)
+    plan = GatePlan(lockstep=False, range_rate=sim.scenario.autopilot.range_rate, speed=1.5)
+    gate, _ = gate_mission(plan, AnswerGate(), sim.autopilot)
+    gate, _ = gate_contacts(plan, gate, 0, np.array([10.0]), np.array([0.1]))
+    for k in range(3):  # three states answered on the one ping
+        x = VehicleState(north=0.1 * k, east=0.0, psi=0.0, v=0.0, r=0.0)
+        gate, reply = gate_state(plan, gate, 0.0625 * k, 62_500_000 * k, x, 0.0)
+        assert reply is not None
+    assert gate.tracks.age.tolist() == [1]  # tracked once
+    gate, _ = gate_contacts(plan, gate, 3 * 62_500_000, np.array([10.0]), np.array([0.1]))
+    gate, _ = gate_state(plan, gate, 0.25, 4 * 62_500_000, VehicleState(0.4, 0.0, 0.0, 0.0, 0.0), 0.0)
+    assert gate.tracks.age.tolist() == [2]  # the next ping continues the track

@@ -157,3 +157,22 @@ def test_the_realistic_sonar_through_the_nodes_equals_the_runner_for_its_seed(tm
     assert other.data.shape != log.data.shape or not np.array_equal(other.data, log.data)
     params = yaml.safe_load((tmp_path / 'run' / 'sonar.params.yaml').read_text())['/**']['ros__parameters']
     assert params['seed'] == 11 and params['obstacles.target_strength'][0] == -25.0
+
+
+def test_the_range_rate_option_through_the_nodes_equals_the_runner(tmp_path):
+    """The autopilot node's gate tracks each ping's contacts at the state pinged, as the runner
+    does (issue 12, item 8): crossing_contact with the option gives the runner's trajectory to
+    the bit, and the option changes the run (the vessel passes wider)."""
+    over = {'autopilot': {'range_rate': {'enabled': True, 'mode': 'predicted'}}}
+    proc = subprocess.run(sim_command('run', 'crossing_contact', '--set', 'autopilot.range_rate.enabled=true',
+                                      '--no-record', '--json', '--run-dir', str(tmp_path / 'run')),
+                          capture_output=True, text=True, env=sim_env(), timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr
+    s = load_scenario(find_scenario('crossing_contact'), over)
+    log = run(compile_scenario(s))
+    cols = read_csv(tmp_path / 'run' / 'trajectory.csv')
+    got = np.column_stack([cols[c] for c in COLUMNS])
+    np.testing.assert_array_equal(got, log.data)
+    plain = run(compile_scenario(load_scenario(find_scenario('crossing_contact'))))
+    assert plain.data.shape != log.data.shape or not np.array_equal(plain.data, log.data)
+    assert json.loads(proc.stdout)['cpa'][0]['distance'] > 5.0

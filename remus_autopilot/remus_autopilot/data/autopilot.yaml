@@ -55,3 +55,12 @@ speed:
   slow_fraction: 0.5                 # speed at full avoidance, as a fraction of cruise
   full_psi_oa_deg: 22.5              # |psi_oa| at which the slow-down is full [deg]
   full_z_oa: 1.5                     # |z_oa| at which the slow-down is full [m]
+range_rate:                          # contacts tracked ping to ping (range_rate.py; issue 12)
+  enabled: false                     # true: hand the avoidance law the option's contacts
+  mode: predicted                    # predicted (where a moving track will be) | nearer
+  gate: 3.0                          # association gate [m]
+  alpha: 0.3                         # alpha-beta filter gains
+  beta: 0.005
+  min_age: 16                        # pings before a track's estimates count
+  deadband: 0.5                      # closing speeds below this are noise [m/s]
+  horizon: 5.0                       # how far ahead a contact is weighted [s]
