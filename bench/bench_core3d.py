@@ -17,6 +17,7 @@ machine). Nothing asserts a time; it prints a table.
 from __future__ import annotations
 
 import argparse
+import os
 import time
 from typing import Callable
 
@@ -76,12 +77,19 @@ def bench_scenarios(repeat: int) -> None:
         print(f'{name:24s} {steps:6d} {steps / t["3d"]:10.0f}')
 
 
+def load_average() -> str:
+    """The host's 1, 5 and 15 minute load averages, for the table's header (a shared machine)."""
+    return ', '.join(f'{x:.2f}' for x in os.getloadavg())
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--repeat', type=int, default=5)
     args = parser.parse_args()
+    print(f'load average at the start: {load_average()}')
     bench_same_mission(args.repeat)
     bench_scenarios(args.repeat)
+    print(f'\nload average at the end: {load_average()}')
 
 
 if __name__ == '__main__':

@@ -14,7 +14,10 @@
 5. the speed command: the leg's speed, slowed while avoiding (:func:`.vertical_avoidance.avoidance_speed`).
 
 The depth law is designed once per distinct leg speed on the diving model scheduled at it
-(:func:`remus_dynamics.surge.speed_schedule`), so a slower leg gets its own gains.
+(:func:`remus_dynamics.surge.speed_schedule`), so a slower leg gets its own gains. With vertical
+avoidance off, items 2-4 are a pure function of (leg, diving state, altitude, last command,
+completion): the state keeps the last answer (:class:`Held`) and gives it again for the same
+inputs to the bit, as level flight at a held depth does every step.
 """
 from __future__ import annotations
 
@@ -36,8 +39,8 @@ from .params import AutopilotParams, SpeedParams
 from .vertical_avoidance import (Decision, VerticalAvoidance, avoidance_speed, over_or_around,
                                  resolve_avoidance, vertical_avoidance_term)
 
-__all__ = ['Autopilot3D', 'AutopilotState3D', 'Command3D', 'DECISIONS', 'build_autopilot3d',
-           'initial_state3d', 'level_elevation', 'step3d']
+__all__ = ['Autopilot3D', 'AutopilotState3D', 'Command3D', 'DECISIONS', 'Held',
+           'build_autopilot3d', 'initial_state3d', 'level_elevation', 'step3d']
 
 FloatArray = npt.NDArray[np.float64]
 DECISIONS: tuple[Decision, ...] = ('none', 'around', 'over')
@@ -45,13 +48,36 @@ DECISIONS: tuple[Decision, ...] = ('none', 'around', 'over')
 _EMPTY = np.empty(0)
 
 
+class Held(NamedTuple):
+    """The last depth-law answer with vertical avoidance off, and what it was computed from:
+    the autopilot, leg ``j``, the diving state (that very object: the plant hands the same one
+    back while level flight is held), altitude, previous command and completion."""
+
+    ap: Autopilot3D
+    j: int
+    xd: DivingState
+    altitude: float | None
+    previous: float | None
+    complete: bool
+    z_command: float
+    depth_command: float
+    guarded: bool
+    stern_plane: float
+    sigma: float
+
+
 class AutopilotState3D(NamedTuple):
-    """The planar state, the last over-or-around ``decision`` and the last unguarded depth
-    command ``z_command`` [m] (held when the altitude is unknown; None before the first)."""
+    """The planar state, the last over-or-around ``decision``, the last unguarded depth
+    command ``z_command`` [m] (held when the altitude is unknown; None before the first),
+    ``held``, the last depth-law answer (:class:`Held`; a memo: the same inputs, to the bit,
+    give it again without the law being evaluated) and the diving state ``xd`` last answered
+    (the memo is kept only once it repeats: while it moves, keeping it would cost more)."""
 
     planar: AutopilotState
     decision: Decision
     z_command: float | None
+    held: Held | None = None
+    xd: DivingState | None = None
 
 
 class Command3D(NamedTuple):
@@ -135,23 +161,39 @@ def step3d(ap: Autopilot3D, x: VehicleState, xd: DivingState, altitude: float | 
     ``altitude`` [m] above the seabed (None: unknown or no seabed)."""
     cmd, planar = step(ap.planar, x, state.planar, obstacle_range, obstacle_bearing)
     j = cmd.waypoint
-    design = ap.designs[j]
-    z_cmd = depth_command(design, xd.z, altitude, depth=ap.depths[j],
-                          altitude_command=ap.altitudes[j], previous=state.z_command)
-    if ap.vertical.enabled:
-        term = vertical_avoidance_term(ap.vertical, contact_range, contact_bearing,
-                                       level_elevation(contact_elevation, contact_bearing, xd.theta),
-                                       z=xd.z, altitude=altitude)
-        decision = over_or_around(ap.vertical, term, state.decision)
-        psi_oa, z_oa = resolve_avoidance(ap.vertical, decision, cmd.psi_oa, term, z_cmd)
-        if psi_oa != cmd.psi_oa:  # over: steer as if nothing were ahead (same switching)
-            cmd, planar = step(ap.planar, x, state.planar, _EMPTY, _EMPTY)
-    else:  # what the three laws return when off, without calling them
+    held, complete, previous = state.held, state.planar.complete, state.z_command
+    decision: Decision
+    # The memo's inputs again, to the bit: each value the same object, or equal and not zero
+    # (equal non-zero doubles are one double; a zero's sign is not compared, so it is redone).
+    if (held is not None and held.xd is xd and held.j == j and held.ap is ap
+            and held.complete is complete
+            and (held.altitude is altitude or (held.altitude == altitude and altitude != 0.0))
+            and (held.previous is previous or (held.previous == previous and previous != 0.0))):
         decision, psi_oa, z_oa = 'none', cmd.psi_oa, 0.0
-    z_com, guarded = guard_depth(design, z_cmd + z_oa, xd.z, altitude)
-    delta_s, sigma = stern_plane(design, xd, z_com)
-    if state.planar.complete:
-        delta_s = 0.0
+        z_cmd, z_com, guarded, delta_s, sigma = held[6:]
+    else:
+        design = ap.designs[j]
+        z_cmd = depth_command(design, xd.z, altitude, depth=ap.depths[j],
+                              altitude_command=ap.altitudes[j], previous=previous)
+        if ap.vertical.enabled:
+            term = vertical_avoidance_term(ap.vertical, contact_range, contact_bearing,
+                                           level_elevation(contact_elevation, contact_bearing,
+                                                           xd.theta), z=xd.z, altitude=altitude)
+            decision = over_or_around(ap.vertical, term, state.decision)
+            psi_oa, z_oa = resolve_avoidance(ap.vertical, decision, cmd.psi_oa, term, z_cmd)
+            if psi_oa != cmd.psi_oa:  # over: steer as if nothing were ahead (same switching)
+                cmd, planar = step(ap.planar, x, state.planar, _EMPTY, _EMPTY)
+        else:  # what the three laws return when off, without calling them
+            decision, psi_oa, z_oa = 'none', cmd.psi_oa, 0.0
+        z_com, guarded = guard_depth(design, z_cmd + z_oa, xd.z, altitude)
+        delta_s, sigma = stern_plane(design, xd, z_com)
+        if complete:
+            delta_s = 0.0
+        held = None if ap.vertical.enabled or xd != state.xd else Held(
+            ap, j, xd, altitude, previous, complete, z_cmd, z_com, guarded, delta_s, sigma)
     u_cmd = avoidance_speed(ap.speeds[j], psi_oa, z_oa, ap.speed)
-    return (Command3D(cmd, delta_s, z_com, z_oa, sigma, decision, guarded, u_cmd),
-            AutopilotState3D(planar, decision, z_cmd))
+    if (planar is not state.planar or decision is not state.decision or xd is not state.xd
+            or z_cmd is not state.z_command or held is not state.held):
+        state = AutopilotState3D(planar, decision, z_cmd, held, xd)  # else: the same again
+    return Command3D(cmd, delta_s, z_com, z_oa, sigma, decision, guarded, u_cmd), state
+

@@ -14,8 +14,9 @@ the runner's to the bit (docs/vertical-plane.md, "One step", items 5 and 6):
   explicit Euler.
 
 The steppers are built on first use per speed step and memoised in :class:`Vehicle3D` (each is
-a pure function of the step), and :class:`Plant3D` carries which ones it is on and the last
-surge result, so an unchanged speed costs no lookup; reruns stay bit-identical.
+a pure function of the step), and :class:`Plant3D` carries which ones it is on, the last
+surge result and whether the diving state is its own successor (level flight held), so an
+unchanged speed or a held depth costs no work; reruns stay bit-identical.
 """
 from __future__ import annotations
 
@@ -52,14 +53,18 @@ class Vehicle3D:
     diving: Callable[[float], DivingStepper]
     surge: Callable[[float, float], float]
     scheduled: Callable[[float], float]
+    ideal_fins: bool = False
+    """Both fins without lag, rate or position limit: :func:`apply_fins` returns the commands."""
 
 
 class Plant3D(NamedTuple):
     """The plant between steps: the planar state ``x`` and the steering integrator's
     ``memory``, the diving state ``xd``, the surge ``u`` [m/s], the applied fin angles
     ``rudder`` and ``stern`` [rad] (the fins' own state), and the memo: the speed ``on`` whose
-    steppers ``steering``/``diving`` are, and the last surge ``(u, speed command)`` with its
-    result ``u_next``."""
+    steppers ``steering``/``diving`` are, the last surge's speed ``surged_u`` and command
+    ``surged_command`` [m/s] with its result ``u_next``, and ``still``: ``xd`` is, to the bit,
+    what ``diving`` makes of itself under ``stern`` (level flight held), so the next step under
+    the same stern plane is ``xd`` again."""
 
     x: VehicleState
     memory: Any
@@ -70,8 +75,10 @@ class Plant3D(NamedTuple):
     on: float
     steering: Stepper
     diving: DivingStepper
-    surged: tuple[float, float]
+    surged_u: float
+    surged_command: float
     u_next: float
+    still: bool
 
 
 def compile_vehicle3d(p: VehicleParams, dt: float, *, integrator: IntegratorName, substeps: int = 1,
@@ -103,18 +110,21 @@ def compile_vehicle3d(p: VehicleParams, dt: float, *, integrator: IntegratorName
         return diving[k]
 
     return Vehicle3D(p, dt, current, steering_at, diving_at, make_surge_stepper('exact', p, dt),
-                     scheduled)
+                     scheduled, p.fins.rudder.is_identity and p.fins.stern.is_identity)
 
 
 def initial_plant3d(v: Vehicle3D, x: VehicleState, xd: DivingState) -> Plant3D:
     """At rest in the fins (both at 0), at the cruise speed U_o."""
     u = v.params.speed
-    return Plant3D(x, None, xd, u, 0.0, 0.0, u, v.steering(u), v.diving(u), (math.nan, math.nan), u)
+    return Plant3D(x, None, xd, u, 0.0, 0.0, u, v.steering(u), v.diving(u), math.nan, math.nan,
+                   u, False)
 
 
 def apply_fins(v: Vehicle3D, plant: Plant3D, rudder: float, stern: float) -> tuple[float, float]:
     """The rudder and stern plane [rad] the fins apply over the next step, from their applied
     angles in ``plant`` towards the commanded ``rudder`` and ``stern`` [rad]."""
+    if v.ideal_fins:  # what fin_angles returns for two identity fins, without asking
+        return rudder, stern
     return fin_angles(v.params.fins, v.dt, plant.rudder, plant.stern, rudder, stern)
 
 
@@ -135,9 +145,21 @@ def advance3d(v: Vehicle3D, plant: Plant3D, rudder: float, stern: float,
     if u != on:  # the steppers of the speed step u is on (memoised in v)
         steering, diving, on = v.steering(u), v.diving(u), u
     x, memory = steering(plant.x, plant.memory, rudder)
-    xd = diving(plant.xd, stern)
-    surged, u_next = plant.surged, plant.u_next
-    if (u, speed_command) != surged:  # the same inputs give the same speed: reuse it
-        surged = (u, speed_command)
+    xd = plant.xd
+    held = plant.stern
+    if not (plant.still and diving is plant.diving and (stern is held or _same(stern, held))):
+        xd, previous = diving(xd, stern), xd  # else: the same inputs, to the bit, as last step
+        still = xd == previous and all(_same(a, b) for a, b in zip(xd, previous))
+    else:
+        still = True
+    surged_u, surged_command, u_next = plant.surged_u, plant.surged_command, plant.u_next
+    if u != surged_u or speed_command != surged_command:  # the same inputs give the same speed
+        surged_u, surged_command = u, speed_command
         u_next = v.surge(u, thrust_for_speed(speed_command, v.params))
-    return Plant3D(x, memory, xd, u_next, rudder, stern, on, steering, diving, surged, u_next)
+    return Plant3D(x, memory, xd, u_next, rudder, stern, on, steering, diving, surged_u,
+                   surged_command, u_next, still)
+
+
+def _same(a: float, b: float) -> bool:
+    """``a`` and ``b`` are the same double to the bit (the sign of a zero included; NaN never)."""
+    return a == b and (a != 0.0 or math.copysign(1.0, a) == math.copysign(1.0, b))

@@ -21,8 +21,9 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 from dataclasses import dataclass
-from typing import Any, Sequence
+from typing import Any, Iterable
 
 import numpy as np
 import numpy.typing as npt
@@ -33,12 +34,13 @@ from remus_autopilot.autopilot3d import (DECISIONS, Autopilot3D, Command3D, buil
 from remus_dynamics.diving import DivingState
 from remus_dynamics.model import Current, VehicleState
 from remus_dynamics.params import FinsParams
-from remus_dynamics.plant3d import (SPEED_STEP, Vehicle3D, advance3d, apply_fins,
+from remus_dynamics.plant3d import (SPEED_STEP, Plant3D, Vehicle3D, advance3d, apply_fins,
                                     compile_vehicle3d, fin_angles, initial_plant3d)
 from remus_sonar.fan3d import Contacts3D, Sonar3D, ping_3d
 from remus_sonar.gated3d import (NOT_QUIET, Fan3D, Quiet, compile_fan3d, ping_pitch,
                                  seabed_depth_function, shallowest_within)
 from remus_sonar.gated3d import gated_ping as gated_ping_at
+from remus_sonar.world import FlatSeabed
 from remus_msgs_py.contract import DEBUG3D_FIELDS, STATE_NED3D_FIELDS
 from remus_sonar.sonar import Contacts
 
@@ -119,7 +121,7 @@ def gated_ping(sim: Simulation3D, quiet: Quiet, x: VehicleState, xd: DivingState
 
 def obstacle_contacts(contacts: Contacts3D) -> Contacts:
     """The obstacle returns of a 3-D ping (seabed returns, which come last, removed), for psi_oa."""
-    if not len(contacts):
+    if not contacts.range.size:
         return _NO_OBSTACLES
     if contacts.beam[-1] < 0:  # no seabed return: all obstacles
         return Contacts(contacts.range, contacts.bearing, contacts.point)
@@ -134,73 +136,101 @@ def run3d(sim: Simulation3D, *, gate: bool = True) -> RunLog:
     """Run ``sim`` to its last waypoint or its duration; the log has :data:`COLUMNS3D`.
 
     ``gate=False`` pings every time in full (for the test that :func:`gated_ping` changes nothing).
+    Each step logs the plant, the answer and the seabed depth; :func:`_table` makes the columns.
     """
     s = sim.scenario
     v = sim.vehicle
     plant = initial_plant3d(v, initial_vehicle_state(s), DivingState(0.0, 0.0, 0.0, s.start.depth))
     state = initial_state3d()
-    contacts = _NOTHING
+    contacts = pinged = _NOTHING
     obstacles = _NO_OBSTACLES
     next_ping = 0.0
     quiet = NOT_QUIET
-    floor_at = seabed_depth_function(s.world.seabed if s.world is not None else None)
-    ap, sonar, reach, dt = sim.autopilot, sim.sonar, sim.sonar_reach, sim.dt
-    states: list[VehicleState] = []
+    seabed = s.world.seabed if s.world is not None else None
+    floor_at = seabed_depth_function(seabed)
+    flat = seabed.depth if isinstance(seabed, FlatSeabed) else None  # floor_at's constant
+    ap, sonar, reach, dt, fan = sim.autopilot, sim.sonar, sim.sonar_reach, sim.dt, sim.fan
+    period = sonar.planar.ping_period
+    plants: list[Plant3D] = []
     commands: list[Command3D] = []
-    extra: list[tuple[float, ...]] = []
+    floors: list[float] = []
+    log_plant, log_command, log_floor = plants.append, commands.append, floors.append
     reached: list[tuple[int, float]] = []
-    code = {d: float(k) for k, d in enumerate(DECISIONS)}
-    nan = math.nan
+    applied = (0.0, 0.0)
     for i in range(sim.steps + 1):
         t = i * dt
         x, xd = plant.x, plant.xd
-        floor = floor_at(x.north, x.east)
+        floor = flat if flat is not None else floor_at(x.north, x.east)
         altitude = None if floor != floor else floor - xd.z
         if t >= next_ping:
             if gate:
-                contacts, quiet = gated_ping_at(sim.fan, quiet, x.north, x.east, xd.z, x.psi, xd.theta)
+                contacts, quiet = gated_ping_at(fan, quiet, x.north, x.east, xd.z, x.psi, xd.theta)
             else:
                 contacts = ping_3d(sonar, x.north, x.east, xd.z, x.psi, pitch=ping_pitch(xd.theta),
                                    max_range=reach)
-            obstacles = obstacle_contacts(contacts)
-            next_ping = t + sonar.planar.ping_period
+            if contacts is not pinged:  # a pure function of the contacts: the same ones, the same
+                obstacles, pinged = obstacle_contacts(contacts), contacts
+            next_ping = t + period
         c3, state = step3d(ap, x, xd, altitude, state, obstacles.range, obstacles.bearing,
                            contacts.range, contacts.bearing, contacts.elevation)
         cmd = c3.command
         if cmd.reached:
             reached.append((cmd.waypoint, t))
-        rudder_applied, stern_applied = apply_fins(v, plant, cmd.rudder, c3.stern_plane)
-        states.append(x)
-        commands.append(c3)
-        extra.append((xd.z, xd.theta, xd.w, xd.q, plant.u, nan if altitude is None else altitude,
-                      floor, c3.depth_command, c3.z_oa, c3.stern_plane, stern_applied,
-                      rudder_applied, c3.speed_command, code[c3.decision], float(c3.guarded),
-                      c3.sigma))
+        applied = apply_fins(v, plant, cmd.rudder, c3.stern_plane)
+        log_plant(plant)
+        log_command(c3)
+        log_floor(floor)
         if state.planar.complete or i == sim.steps:
             break
-        plant = advance3d(v, plant, rudder_applied, stern_applied, c3.speed_command)
-    return RunLog(_table(dt, states, commands, extra), state.planar.complete, tuple(reached))
+        plant = advance3d(v, plant, applied[0], applied[1], c3.speed_command)
+    return RunLog(_table(dt, plants, commands, floors, applied), state.planar.complete,
+                  tuple(reached))
 
 
 _STATE = [VehicleState._fields.index(n) for n in COLUMNS[1:6]]
 _COMMAND = [Command._fields.index(n) for n in COLUMNS[6:]]
+_WIDTH = len(VehicleState._fields)
+_DIVING = [_WIDTH + DivingState._fields.index(n) for n in ('z', 'theta', 'w', 'q')]
+_POSE = operator.itemgetter(*(Plant3D._fields.index(n) for n in ('x', 'xd')))
+_MOTION = operator.itemgetter(*(Plant3D._fields.index(n) for n in ('u', 'stern', 'rudder')))
+_ANSWER_COLUMNS = ('depth_command', 'z_oa', 'stern_plane', 'speed_command', 'guarded', 'sigma')
+_ANSWER = operator.itemgetter(*(Command3D._fields.index(n) for n in _ANSWER_COLUMNS))
+_PLANAR = operator.itemgetter(Command3D._fields.index('command'))
+_DECISION = operator.itemgetter(Command3D._fields.index('decision'))
+_CODE = {d: float(k) for k, d in enumerate(DECISIONS)}
+_flatten = itertools.chain.from_iterable
 
 
-def _table(dt: float, states: list[VehicleState], commands: list[Command3D],
-           extra: list[tuple[float, ...]]) -> npt.NDArray[np.float64]:
-    """The log array: the planar columns as :mod:`.runner` builds them, then :data:`EXTRA_COLUMNS`."""
-    n, planar = len(states), len(COLUMNS)
-    table = np.empty((n, len(COLUMNS3D)))
-    table[:, 0] = np.arange(n) * dt
-    table[:, 1:6] = _floats(states, len(VehicleState._fields))[:, _STATE]
-    table[:, 6:planar] = _floats([c.command for c in commands], len(Command._fields))[:, _COMMAND]
-    table[:, planar:] = _floats(extra, len(EXTRA_COLUMNS))
-    return table
+def _table(dt: float, plants: list[Plant3D], commands: list[Command3D], floors: list[float],
+           applied: tuple[float, float]) -> npt.NDArray[np.float64]:
+    """The log array: the planar columns as :mod:`.runner` builds them, then :data:`EXTRA_COLUMNS`.
+
+    Row k's applied fins are the ones plant k + 1 was advanced under (``applied``, rudder and
+    stern, for the last row); the altitude is ``seabed_depth - z``, NaN without a seabed, as
+    the loop computes it. Columns are gathered as blocks and joined once.
+    """
+    n = len(plants)
+    pose = _rows(_flatten(map(_POSE, plants)), n, _WIDTH + len(DivingState._fields))
+    motion = _rows(map(_MOTION, plants), n, 3)  # u, stern, rudder
+    fins = np.empty((n, 2))  # stern_plane_applied, rudder_applied
+    fins[:-1] = motion[1:, 1:]
+    fins[-1] = applied[1], applied[0]
+    floor = np.fromiter(floors, dtype=np.float64, count=n)
+    altitude = floor - pose[:, _DIVING[0]]  # IEEE subtraction, as the loop's floor - xd.z
+    altitude[np.isnan(floor)] = math.nan
+    answer = _rows(map(_ANSWER, commands), n, len(_ANSWER_COLUMNS))  # guarded: 0.0 / 1.0
+    decision = np.fromiter(map(_CODE.__getitem__, map(_DECISION, commands)), dtype=np.float64,
+                           count=n)
+    return np.column_stack((
+        np.arange(n) * dt, pose[:, _STATE],
+        _rows(map(_PLANAR, commands), n, len(Command._fields))[:, _COMMAND],
+        pose[:, _DIVING], motion[:, 0], altitude, floor, answer[:, :3], fins, answer[:, 3],
+        decision, answer[:, 4:]))
 
 
-def _floats(rows: Sequence[tuple[Any, ...]], width: int) -> npt.NDArray[np.float64]:
-    flat = np.fromiter(itertools.chain.from_iterable(rows), dtype=np.float64, count=len(rows) * width)
-    return flat.reshape(len(rows), width)
+def _rows(rows: Iterable[Iterable[Any]], n: int, width: int) -> npt.NDArray[np.float64]:
+    """``n`` rows of ``width`` numbers as an (n, width) array (fromiter: 4x np.array's speed)."""
+    return np.fromiter(_flatten(rows), dtype=np.float64, count=n * width).reshape(n, width)
 
 
 _FROM_STATE = ('t', 'north', 'east', 'psi', 'v', 'r', 'z', 'theta', 'w', 'q', 'u')

@@ -22,11 +22,13 @@ from typing import Any, NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from .grid import Candidates
 from .sonar import Contacts, Sonar, Sonar3DParams, SonarParams, quantise
 from .world import Seabed
 
 __all__ = ['Beams', 'Contacts3D', 'Sonar3D', 'Sonar3DParams', 'beam_directions', 'beam_lattice',
-           'fan_angles', 'in_aperture', 'ping_3d', 'pose_trig', 'quantised']
+           'fan_angles', 'in_aperture', 'level_bearing', 'ping_3d', 'ping_candidates',
+           'pose_trig', 'quantised']
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -110,6 +112,9 @@ class Sonar3D:
     beams: Beams
     seabed: Seabed | None
     march_step: float
+    points_depth: float | None = None
+    """The depth [m] every obstacle point shares, to the bit and not -0.0 (a planar world
+    given a depth), when the aperture holds the horizontal (up, down >= 0); else None."""
 
     @staticmethod
     def from_params(params: SonarParams, points: FloatArray, *, seabed: Seabed | None = None,
@@ -123,13 +128,25 @@ class Sonar3D:
         up, down = math.radians(f.elevation_up_deg), math.radians(f.elevation_down_deg)
         beams = beam_lattice(planar.half_fov, up, down, math.radians(f.beam_bearing_step_deg),
                              math.radians(f.beam_elevation_step_deg))
-        return Sonar3D(planar, np.ascontiguousarray(pts[:, 2]), up, down,
-                       math.radians(f.elevation_resolution_deg), beams, seabed, f.march_step)
+        depth = np.ascontiguousarray(pts[:, 2])
+        return Sonar3D(planar, depth, up, down, math.radians(f.elevation_resolution_deg), beams,
+                       seabed, f.march_step, _shared_depth(depth, up, down))
 
     @property
     def max_range(self) -> float:
         """The sonar's range [m]."""
         return self.planar.max_range
+
+
+def _shared_depth(depth: FloatArray, up: float, down: float) -> float | None:
+    """:attr:`Sonar3D.points_depth` of points at ``depth`` (n,), aperture ``up``/``down``."""
+    if not (len(depth) and up >= 0.0 and down >= 0.0):
+        return None
+    bits = depth.view(np.int64)
+    first = float(depth[0])
+    if not bool(np.all(bits == bits[0])) or (first == 0.0 and math.copysign(1.0, first) < 0.0):
+        return None
+    return first
 
 
 def fan_angles(d_north: FloatArray, d_east: FloatArray, d_depth: FloatArray, hyp2: FloatArray,
@@ -139,9 +156,7 @@ def fan_angles(d_north: FloatArray, d_east: FloatArray, d_depth: FloatArray, hyp
     frame turned by ``psi`` and pitched by theta (``trig``). Elementwise; pose values are floats
     or arrays aligned with the offsets."""
     if trig is None:
-        brg = np.arctan2(d_east, d_north) - psi  # Appendix A: atan2(..) - psi, as ping does
-        if wrap_bearing:
-            brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+        brg = level_bearing(d_north, d_east, psi, wrap_bearing)
         return brg, np.arctan2(-d_depth, np.sqrt(hyp2))
     c_psi, s_psi, c_th, s_th = trig
     x1 = c_psi * d_north + s_psi * d_east  # heading, then pitch: v_body = Ry(theta)' Rz(psi)' v
@@ -149,6 +164,15 @@ def fan_angles(d_north: FloatArray, d_east: FloatArray, d_depth: FloatArray, hyp
     x = c_th * x1 - s_th * d_depth
     z = s_th * x1 + c_th * d_depth
     return np.arctan2(y, x), np.arctan2(-z, np.sqrt(x * x + y * y))
+
+
+def level_bearing(d_north: FloatArray, d_east: FloatArray, psi: Any, wrap_bearing: bool
+                  ) -> FloatArray:
+    """Bearing [rad] of horizontal offsets from a level sonar at heading ``psi``: the 2-D ping's."""
+    brg = np.arctan2(d_east, d_north) - psi  # Appendix A: atan2(..) - psi, as ping does
+    if wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    return brg
 
 
 def in_aperture(sonar: Sonar3D, bearing: FloatArray, elevation: FloatArray) -> npt.NDArray[np.bool_]:
@@ -200,28 +224,38 @@ def ping_3d(sonar: Sonar3D, north: float, east: float, depth: float, psi: float,
     and siblings), reported at the beam's bearing and elevation. Remembers nothing.
     """
     reach = sonar.max_range if max_range is None else min(max_range, sonar.max_range)
-    trig = pose_trig(psi, pitch)
-    near = sonar.planar.grid.near(north, east, reach)
+    return ping_candidates(sonar, sonar.planar.grid.near(north, east, reach), north, east, depth,
+                           psi, pitch, reach)
+
+
+def ping_candidates(sonar: Sonar3D, near: Candidates, north: float, east: float, depth: float,
+                    psi: float, pitch: float | None, reach: float) -> Contacts3D:
+    """:func:`ping_3d` with its point index already asked: ``near`` is
+    ``sonar.planar.grid.near(north, east, reach)`` and ``reach`` [m] at most the sonar's range."""
     dn, de = near.north - north, near.east - east
-    dd = sonar.depth[near.point] - depth
     hyp2 = dn * dn + de * de
-    dist2 = hyp2 + dd * dd
-    keep = (dist2 <= reach * reach).nonzero()[0]
-    if keep.size == 0 and sonar.seabed is None:  # nothing in reach: the common case near a cell edge
+    if pitch is None and depth == sonar.points_depth:  # a planar world flown at its depth
+        rng, brg, elev, keep = _at_points_depth(sonar, dn, de, hyp2, psi, reach)
+    else:
+        dd = sonar.depth[near.point] - depth
+        dist2 = hyp2 + dd * dd
+        keep = (dist2 <= reach * reach).nonzero()[0]
+        if keep.size == 0 and sonar.seabed is None:  # nothing in reach: common near a cell edge
+            return _EMPTY
+        brg, elev = fan_angles(dn[keep], de[keep], dd[keep], hyp2[keep], psi,
+                               None if pitch is None else pose_trig(psi, pitch),
+                               sonar.planar.wrap_bearing)
+        seen = in_aperture(sonar, brg, elev).nonzero()[0]
+        keep = keep[seen]
+        rng, brg, elev = quantised(sonar, np.sqrt(dist2[keep]), brg[seen], elev[seen])
+    if keep.size == 0 and sonar.seabed is None:  # all abeam, astern or out of the aperture
         return _EMPTY
-    brg, elev = fan_angles(dn[keep], de[keep], dd[keep], hyp2[keep], psi,
-                           None if pitch is None else trig, sonar.planar.wrap_bearing)
-    seen = in_aperture(sonar, brg, elev).nonzero()[0]
-    if seen.size == 0 and sonar.seabed is None:  # all abeam, astern or out of the aperture
-        return _EMPTY
-    keep = keep[seen]
-    rng, brg, elev = quantised(sonar, np.sqrt(dist2[keep]), brg[seen], elev[seen])
     point = near.point[keep]
     if sonar.seabed is None:  # open water: obstacle returns only (no concatenation)
         return Contacts3D(rng, brg, elev, point, np.full(point.size, -1, dtype=np.intp))
     beam = np.empty(0, dtype=np.intp)
     if sonar.seabed is not None:
-        d_n, d_e, d_d = beam_directions(sonar.beams, trig)
+        d_n, d_e, d_d = beam_directions(sonar.beams, pose_trig(psi, pitch))
         r = sonar.seabed.ray_range(north, east, depth, d_n, d_e, d_d, reach, sonar.march_step)
         beam = np.isfinite(r).nonzero()[0]
         s_rng, s_brg, s_elev = quantised(sonar, r[beam], sonar.beams.bearing[beam],
@@ -230,3 +264,25 @@ def ping_3d(sonar: Sonar3D, north: float, east: float, depth: float, psi: float,
     return Contacts3D(rng, brg, elev,
                       np.concatenate([point, np.full(beam.size, -1, dtype=np.intp)]),
                       np.concatenate([np.full(point.size, -1, dtype=np.intp), beam]))
+
+
+def _at_points_depth(sonar: Sonar3D, dn: FloatArray, de: FloatArray, hyp2: FloatArray, psi: float,
+                     reach: float) -> tuple[FloatArray, FloatArray, FloatArray, IntArray]:
+    """:func:`ping_3d`'s obstacle returns ``(range, bearing, elevation, candidate index)`` from a
+    level sonar at :attr:`Sonar3D.points_depth`, to the bit: every depth offset is +0, so the
+    slant range is the horizontal one (hyp2 + 0 * 0 = hyp2), every elevation atan2(-0, r) is
+    -0.0 (and quantises to -0.0), inside an aperture with up, down >= 0: only the scan cuts."""
+    keep = (hyp2 <= reach * reach).nonzero()[0]
+    if keep.size == 0:
+        return _EMPTY.range, _EMPTY.bearing, _EMPTY.elevation, keep
+    planar = sonar.planar
+    brg = level_bearing(dn[keep], de[keep], psi, planar.wrap_bearing)
+    if planar.apply_field_of_view:
+        seen = (np.abs(brg) <= planar.half_fov).nonzero()[0]
+        keep, brg = keep[seen], brg[seen]
+    rng = np.sqrt(hyp2[keep])
+    if planar.range_resolution > 0.0:
+        rng = quantise(rng, planar.range_resolution)
+    if planar.bearing_resolution > 0.0:
+        brg = quantise(brg, planar.bearing_resolution)
+    return rng, brg, np.full(keep.size, -0.0), keep
