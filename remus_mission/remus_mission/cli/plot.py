@@ -28,12 +28,22 @@ def add_plot_options(parser: argparse.ArgumentParser, fans: int, zoom_help: str)
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_run_argument(parser)
     add_plot_options(parser, 4, 'limit the track plot to the obstacles and 25 m around them')
+    parser.add_argument('--x', default=None, metavar='PARAM',
+                        help='a batch CSV (remus-sim batch / run-batch --out): the swept column '
+                             'on the x axis (default: the first one that varies); the plot is '
+                             'the success rate with its Wilson 95 %% interval and the clearance '
+                             'against it')
 
 
 def main(args: argparse.Namespace) -> int:
-    from ..analysis.plots import PlotError, run_figure, save_figure
+    from ..analysis.compare import is_batch_csv
     out = args.out if args.out is not None else args.run.with_suffix('.png')
     check_writable(out, args.force)
+    if is_batch_csv(args.run):
+        return _sweep(args, out)
+    if args.x is not None:
+        raise UsageError(f'--x {args.x}: only for a batch CSV; {args.run} is a run')
+    from ..analysis.plots import PlotError, run_figure, save_figure
     if args.fans < 0:
         raise UsageError(f'--fans must be >= 0, got {args.fans}')
     run = read_run(args.run, args.scenario)
@@ -42,5 +52,20 @@ def main(args: argparse.Namespace) -> int:
                                title=args.title), out)
     except PlotError as exc:
         raise UsageError(str(exc)) from None
+    print(out)
+    return 0
+
+
+def _sweep(args: argparse.Namespace, out: Path) -> int:
+    """A batch CSV: success rate and clearance against a swept parameter."""
+    from ..analysis.compare import read_batch_csv
+    from ..analysis.plots import save_figure
+    from ..analysis.sweep_plot import SweepError, sweep_figure, sweep_series, x_name
+    try:
+        table = read_batch_csv(args.run)
+        series = sweep_series(table, args.x)
+    except (SweepError, ValueError) as exc:
+        raise UsageError(str(exc)) from None
+    save_figure(sweep_figure(series, x_name(table, args.x), title=args.title), out)
     print(out)
     return 0
