@@ -31,7 +31,7 @@ from remus_sonar.motion import Motion
 
 from .cpa import Approach, closest_approaches, collides_moving, with_approaches
 
-__all__ = ['RUDDER_DEADBAND', 'RunMetrics', 'Track', 'avoidance_episodes', 'clearance', 'collides',
+__all__ = ['NavigationError', 'RUDDER_DEADBAND', 'RunMetrics', 'navigation_error', 'Track', 'avoidance_episodes', 'clearance', 'collides',
            'compute_metrics', 'cross_track_by_leg', 'in_hull', 'leg_cross_track', 'rudder_reversals',
            'saturated']
 
@@ -85,6 +85,7 @@ class RunMetrics:
     psi_oa_first_time: float | None = None
     nearest_obstacle: str | None = None
     cpa: tuple[Approach, ...] = ()
+    navigation_error: NavigationError | None = None
 
     def as_json(self) -> dict[str, Any]:
         """Plain JSON data; angles in degrees where the key says ``_deg``."""
@@ -100,7 +101,27 @@ class RunMetrics:
         cpa = d.pop('cpa')
         if cpa:  # only with moving obstacles: [{name, distance, time}]
             d['cpa'] = list(cpa)
+        nav = d.pop('navigation_error')
+        if nav is not None:  # only with the navigation estimate: {max, rms, final} [m]
+            d['navigation_error'] = nav
         return d
+
+
+@dataclass(frozen=True)
+class NavigationError:
+    """How far the believed position was from the true one [m] over a run: the largest, the
+    RMS over the logged steps and the last (issue 12, item 9)."""
+
+    max: float
+    rms: float
+    final: float
+
+
+def navigation_error(north: FloatArray, east: FloatArray, believed: FloatArray) -> NavigationError:
+    """The :class:`NavigationError` of a run's true ``north``, ``east`` [m] (shape (n,)) against
+    its ``believed`` positions (shape (n, 2))."""
+    err = np.hypot(believed[:, 0] - north, believed[:, 1] - east)
+    return NavigationError(float(err.max()), float(np.sqrt(np.mean(err * err))), float(err[-1]))
 
 
 def compute_metrics(track: Track, t: FloatArray, north: FloatArray, east: FloatArray,

@@ -19,7 +19,7 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import numpy.typing as npt
 
-from .metrics import RunMetrics, Track, compute_metrics
+from .metrics import RunMetrics, Track, compute_metrics, navigation_error
 from .metrics3d import RunMetrics3D, Track3D, compute_metrics3d
 from .runner import COLUMNS, RunLog
 from .runner3d import COLUMNS3D
@@ -72,7 +72,10 @@ def summarize_columns(s: Scenario, cols: dict[str, npt.NDArray[np.float64]],
 def summarize(s: Scenario, log: RunLog) -> RunMetrics:
     """Metrics of an in-process run."""
     cols = {name: log.data[:, i] for i, name in enumerate(COLUMNS)}
-    return summarize_columns(s, cols, log.reached, log.completed)
+    m = summarize_columns(s, cols, log.reached, log.completed)
+    if log.estimate is None:
+        return m
+    return replace(m, navigation_error=navigation_error(cols['north'], cols['east'], log.estimate))
 
 
 def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] = COLUMNS) -> None:

@@ -36,6 +36,7 @@ from remus_autopilot.degraded import degraded_intervals, on_ping
 from remus_autopilot.range_rate import NO_TRACKS, ContactTracks, RangeRateParams, on_ping as rr_on_ping
 from remus_dynamics.faults import apply_rudder_faults, initial_rudder_faults
 from remus_dynamics.integrators import Stepper, make_stepper
+from remus_dynamics.navigation import advance_estimate, initial_estimate
 from remus_dynamics.model import Current, LinearSteering, VehicleState, linear_steering
 from remus_msgs_py.contract import stamp_ns
 from remus_sonar.faults import ping_lost
@@ -76,6 +77,9 @@ class RunLog(NamedTuple):
     completed: bool
     reached: tuple[tuple[int, float], ...]
     degraded: tuple[dict[str, Any], ...] = ()
+    estimate: npt.NDArray[np.float64] | None = None
+    """With the navigation estimate (:mod:`remus_dynamics.navigation`): the believed north,
+    east [m] per row of :attr:`data` (shape (n, 2)), which the autopilot steered on."""
 
     def column(self, name: str) -> npt.NDArray[np.float64]:
         """One column of :attr:`data` by name (see :data:`COLUMNS`)."""
@@ -120,7 +124,7 @@ def run(sim: Simulation) -> RunLog:
     Contacts beyond the avoidance law's relevance range carry zero weight, so the sonar is asked
     only for those within it; the law's output is unchanged and the loop stays cheap.
     """
-    if sim.scenario.faults.enabled:
+    if sim.scenario.faults.enabled or sim.scenario.navigation.enabled:
         return _run_faulted(sim)
     x = initial_vehicle_state(sim.scenario)
     memory = None
@@ -169,8 +173,9 @@ def run(sim: Simulation) -> RunLog:
 
 
 def _run_faulted(sim: Simulation) -> RunLog:
-    """:func:`run` with the scenario's faults (see the module docstring): the same loop, apart
-    so a run without faults takes not one branch more."""
+    """:func:`run` with the scenario's faults (see the module docstring) or its navigation
+    estimate (the autopilot steers on the believed position, :mod:`remus_dynamics.navigation`):
+    the same loop, apart so a run without either takes not one branch more."""
     s = sim.scenario
     sonar_faults, rudder_faults = s.faults.sonar, s.faults.rudder
     policy = s.autopilot.on_sonar_loss
@@ -194,6 +199,9 @@ def _run_faulted(sim: Simulation) -> RunLog:
     rr = s.autopilot.range_rate
     rr = rr if rr is not None and rr.enabled else None
     tracks = NO_TRACKS
+    nav = s.navigation if s.navigation.enabled else None
+    est = initial_estimate(x.north, x.east)
+    believed: list[tuple[float, float]] = []
     for i in range(sim.steps + 1):
         t = i * sim.dt
         if t >= next_ping:
@@ -216,8 +224,10 @@ def _run_faulted(sim: Simulation) -> RunLog:
         if line is not None:
             line, (contacts, lost) = delivered(line, stamp_ns(t), (contacts, lost))
         decision = on_ping(policy, lost)
-        cmd, state = step(ap, x, state, contacts.range, contacts.bearing)
+        seen = x if nav is None else x._replace(north=est.north, east=est.east)
+        cmd, state = step(ap, seen, state, contacts.range, contacts.bearing)
         states.append(x)
+        believed.append((seen.north, seen.east))
         commands.append(cmd)
         reasons.append(decision.reason)
         if cmd.reached:
@@ -226,10 +236,15 @@ def _run_faulted(sim: Simulation) -> RunLog:
         if state.complete or decision.abort or i == sim.steps:
             break
         delta, rudder = apply_rudder_faults(rudder_faults, rudder, i, sim.dt, cmd.rudder)
+        before = x
         x, memory = sim.step_dynamics(x, memory, delta)
+        if nav is not None:  # dead reckoning over the step just flown, or a fix
+            est = advance_estimate(nav, est, seed, i + 1, (i + 1) * sim.dt, sim.dt, before.psi,
+                                   s.vehicle.speed, before.v, x.north, x.east)
     times = [k * sim.dt for k in range(len(states))]
     return RunLog(_table(sim.dt, states, commands), completed, tuple(reached),
-                  tuple(degraded_intervals(times, reasons)))
+                  tuple(degraded_intervals(times, reasons)),
+                  None if nav is None else np.array(believed, dtype=np.float64).reshape(-1, 2))
 
 
 def _tracked(rr: RangeRateParams, tracks: ContactTracks, t: float, x: VehicleState, speed: float,

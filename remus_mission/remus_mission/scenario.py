@@ -44,6 +44,7 @@ import numpy as np
 import numpy.typing as npt
 
 from remus_autopilot.params import AutopilotParams, default_autopilot_data
+from remus_dynamics.navigation import NavigationParams
 from remus_dynamics.params import DynamicsParams, VehicleParams, default_vehicle_data
 from remus_msgs_py.params import ConfigError, build, load_yaml, merge, to_mapping
 from remus_sonar.motion import Motion, MovingPoints, moving_points
@@ -55,11 +56,11 @@ from .obstacles import Obstacle, ObstacleSpec, World, compile_obstacles, compile
 
 __all__ = ['Mode', 'Scenario', 'ScenarioFile', 'StartPose', 'Waypoint', 'builtin_scenarios',
            'find_scenario', 'load_scenario', 'require_ideal_sonar', 'require_no_range_rate',
-           'require_planar', 'resolved_mapping',
+           'require_planar', 'require_true_navigation', 'resolved_mapping',
            'scenario_from_mapping']
 
 Mode = Literal['thesis', 'corrected']
-OVERRIDE_BLOCKS = ('vehicle', 'sonar', 'autopilot', 'dynamics')
+OVERRIDE_BLOCKS = ('vehicle', 'sonar', 'autopilot', 'dynamics', 'navigation')
 
 
 @dataclass(frozen=True)
@@ -164,6 +165,9 @@ class Scenario:
     faults: Faults = Faults()
     """The ``faults:`` specs and the parameter blocks they give (:mod:`remus_mission.faults`);
     none by default."""
+    navigation: NavigationParams = NavigationParams()
+    """The ``navigation:`` block (:mod:`remus_dynamics.navigation`): off, the autopilot steers on
+    the true position."""
 
     @property
     def psi0(self) -> float:
@@ -261,6 +265,8 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     autopilot = build(AutopilotParams, _layers(default_autopilot_data(), preset, blocks, 'autopilot'),
                       source, 'autopilot')
     dynamics = build(DynamicsParams, _layers({}, preset, blocks, 'dynamics'), source, 'dynamics')
+    navigation = build(NavigationParams, _layers({}, preset, blocks, 'navigation'), source,
+                       'navigation')
     obstacles = compile_obstacles(spec.obstacles, spec.obstacle_layout)
     scenario = Scenario(
         name=spec.name, description=spec.description, mode=spec.mode, source=source,
@@ -268,7 +274,10 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
         obstacle_specs=spec.obstacles, obstacle_layout=spec.obstacle_layout,
         dt=spec.dt, duration=spec.duration, current=spec.current, vehicle=vehicle, sonar=sonar,
         autopilot=autopilot, dynamics=dynamics, seed=spec.seed,
-        faults=faults.with_seed(spec.seed))
+        faults=faults.with_seed(spec.seed), navigation=navigation)
+    if spec.vertical and navigation.enabled:
+        raise ConfigError(source, 'navigation.enabled', 'the navigation estimate is planar so far '
+                          '(docs/world.md); switch it off in a vertical scenario')
     if spec.vertical and faults.enabled:
         raise ConfigError(source, 'faults', 'faults are planar so far (docs/faults.md); a '
                           'vertical: true scenario takes none')
@@ -425,6 +434,16 @@ def require_ideal_sonar(s: Scenario, command: str) -> None:
     require_no_range_rate(s, command)
 
 
+def require_true_navigation(s: Scenario, command: str) -> None:
+    """Refuse the navigation estimate (issue 12, item 9) where it is not built yet: the nodes
+    and the vectorised batch core steer on the truth, so ``remus-sim run``, ``run-batch`` and
+    ``batch`` would fly without it under its name."""
+    if s.navigation.enabled:
+        raise ConfigError(s.source, 'navigation.enabled', f'the navigation estimate is in '
+                          f'remus-sim local only so far (remus-sim {command} would steer on the '
+                          'true position: the nodes and the batch core do not estimate it yet)')
+
+
 def _range_rate_on(s: Scenario) -> bool:
     rr = s.autopilot.range_rate
     return rr is not None and rr.enabled
@@ -529,6 +548,8 @@ def resolved_mapping(s: Scenario) -> dict[str, Any]:
         out['seed'] = s.seed
     if s.faults.enabled:
         out['faults'] = list(s.faults.specs)
+    if s.navigation != NavigationParams():
+        out['navigation'] = to_mapping(s.navigation)
     if s.vertical:
         assert s.world is not None
         first = len(s.obstacle_specs)

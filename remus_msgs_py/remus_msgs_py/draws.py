@@ -56,6 +56,15 @@ class Purpose(enum.IntEnum):
     """A step's extra command delay (``rudder:jitter=S``, :mod:`remus_dynamics.faults`)."""
     STATE_DROP = 11
     """Whether a published state is lost (``state:drop=P``, :mod:`remus_dynamics.faults`)."""
+    NAV_SPEED_A = 12
+    """The navigation estimate's surge noise (:mod:`remus_dynamics.navigation`), with ``_B``."""
+    NAV_SPEED_B = 13
+    NAV_HEADING_A = 14
+    """The navigation estimate's heading noise, with ``_B``."""
+    NAV_HEADING_B = 15
+    NAV_FIX_A = 16
+    """A position fix's error (index 0 north, 1 east), with ``_B``."""
+    NAV_FIX_B = 17
 
 
 def _mix(z: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:

@@ -19,7 +19,7 @@ import yaml
 
 from ..analysis.fields import FieldError, FieldSpec, parse_field
 from ..results import json_ready
-from ..scenario import require_ideal_sonar
+from ..scenario import require_ideal_sonar, require_true_navigation
 from .common import add_scenario_arguments, check_writable, scenario_from_args
 from .errors import UsageError
 
@@ -78,6 +78,7 @@ def main(args: argparse.Namespace) -> int:
         sweeps = [parse_sweep(s) for s in args.sweep]
         scenario = scenario_from_args(args)
         require_ideal_sonar(scenario, 'batch')  # issue 12: and its sonar is the ideal one
+        require_true_navigation(scenario, 'batch')
         plan = make_plan(scenario, sweeps, field, runs=args.runs, seed=args.seed)
         if args.export_run is not None:
             return _export(args, plan)
