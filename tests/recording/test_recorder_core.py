@@ -161,14 +161,17 @@ def test_the_drain_ends_at_once_only_when_every_step_is_complete_and_the_mission
     assert drain_quiet_needed(0.3, None, complete, True) == 0.3  # not a lockstep participant
 
 
-def test_the_mission_state_is_read_from_a_serialised_status_and_garbage_is_no_end():
-    from diagnostic_msgs.msg import DiagnosticStatus
-    from remus_mission.recording.recorder_node import _mission_state
+def test_the_mission_state_and_time_are_read_from_a_serialised_status_and_garbage_is_no_end():
+    from diagnostic_msgs.msg import DiagnosticStatus, KeyValue
+    from remus_mission.recording.recorder_node import _mission_status
     for state in c.MISSION_STATES:
-        data = serialize_message(cv.status_msg(state, 0, 1, 1.0))
-        assert _mission_state(data, DiagnosticStatus) == state
-    assert _mission_state(b'\x00\x01\x00\x00garbage', DiagnosticStatus) == ''
-    assert _mission_state(serialize_message(DiagnosticStatus()), DiagnosticStatus) == ''
+        data = serialize_message(cv.status_msg(state, 0, 1, 10.5625))
+        assert _mission_status(data, DiagnosticStatus) == (state, 10.5625)
+    assert _mission_status(b'\x00\x01\x00\x00garbage', DiagnosticStatus) == ('', None)
+    assert _mission_status(serialize_message(DiagnosticStatus()), DiagnosticStatus) == ('', None)
+    for bad in ('x', 'nan', '-1', '1e12'):  # a foreign status's t: logged at the current time
+        msg = DiagnosticStatus(values=[KeyValue(key='state', value='running'), KeyValue(key='t', value=bad)])
+        assert _mission_status(serialize_message(msg), DiagnosticStatus) == ('running', None)
     assert c.MISSION_ENDED == {'complete', 'aborted'}
 
 

@@ -27,6 +27,7 @@ created with ``start_parameter_services=False``); it is configured at start-up o
 """
 from __future__ import annotations
 
+import math
 import signal
 import sys
 import time
@@ -86,15 +87,23 @@ class _Feed:
     registered: bool = False
 
 
-def _mission_state(data: bytes, msg_type: Any) -> str:
-    """The ``state`` value of a serialised mission status ('' if it has none or does not
-    parse: a foreign publisher's status must not end the drain early)."""
+def _mission_status(data: bytes, msg_type: Any) -> tuple[str, float | None]:
+    """The ``state`` and ``t`` [s] values of a serialised mission status: ('', None) for what has
+    none or does not parse (a foreign status must not end the drain early). ``t`` is when the
+    state that caused the status was: its log time with sim time, so it does not depend on
+    whether that state or the status reached the recorder first."""
     from rclpy.serialization import deserialize_message
     try:
-        values = deserialize_message(data, msg_type).values
+        values = {kv.key: kv.value for kv in deserialize_message(data, msg_type).values}
     except Exception:  # noqa: BLE001 - any undecodable status is just not an end
-        return ''
-    return next((kv.value for kv in values if kv.key == 'state'), '')
+        return '', None
+    try:
+        t: float | None = float(values.get('t', ''))
+    except ValueError:
+        t = None
+    if t is not None and not (math.isfinite(t) and 0.0 <= t < 9.2e9):
+        t = None
+    return values.get('state', ''), t
 
 
 class StopFlag:
@@ -329,13 +338,16 @@ class Recorder(Node):
         stamp = read_stamp(feed.rule, data)
         if stamp is not None and feed.topic in _TIME_SOURCES:
             self._now_ns = stamp
+        caused_ns = None  # a mission status: the time of the state that caused it (STATUS_KEYS)
+        if feed.topic == c.STATUS.name:
+            state, t = _mission_status(data, feed.msg_type)
+            self._mission_ended = state in c.MISSION_ENDED
+            caused_ns = None if t is None else c.stamp_ns(t)
         if self._sim_time:  # the simulation time the message belongs to: its stamp, else now
-            log_ns = stamp if stamp is not None else self._now_ns
+            log_ns = stamp if stamp is not None else caused_ns if caused_ns is not None else self._now_ns
         else:
             log_ns = time.time_ns()
         participant = read_frame_id(data) if feed.topic == c.ACK.name else None
-        if feed.topic == c.STATUS.name:
-            self._mission_ended = _mission_state(data, feed.msg_type) in c.MISSION_ENDED
         if feed.recorded:
             if not feed.registered:
                 self._register(feed)
