@@ -135,13 +135,13 @@ def test_jobs_are_clamped_to_the_free_cpus_and_at_least_one():
 
 def test_the_planar_builtins_through_the_suite_two_at_a_time_give_the_local_summaries(tmp_path):
     names = [n for n, p in builtin_scenarios().items() if not load_scenario(p).vertical]
-    assert len(names) == 8, names
+    assert len(names) >= 9 and 'crossing_contact' in names, names  # moving obstacles too
     out, root = tmp_path / 'rows.csv', tmp_path / 'runs'
     proc = run_sim(['run-batch', *names, '--jobs', '2', '--out', str(out), '--run-dir', str(root),
                     '--json'], timeout=400)
     assert proc.returncode == 0, proc.stderr
     doc = json.loads(proc.stdout)
-    assert doc['runs'] == 8 and [c['params'] for c in doc['combinations']] == [{'scenario': n} for n in names]
+    assert doc['runs'] == len(names) and [c['params'] for c in doc['combinations']] == [{'scenario': n} for n in names]
     rows = _rows(out)
     assert [r['scenario'] for r in rows] == names and all(r['error'] == '' for r in rows)
     for name, row, run_dir in zip(names, rows, _run_dirs(root)):
