@@ -13,6 +13,9 @@
 4. the guard, then the stern plane (:func:`.depth_control.stern_plane`);
 5. the speed command: the leg's speed, slowed while avoiding (:func:`.vertical_avoidance.avoidance_speed`).
 
+While a lost ping is held under ``on_sonar_loss: slow`` the caller (the 3-D runner, the
+autopilot node's gate) replaces the speed command by :func:`slowed`'s (issue 13).
+
 The depth law is designed once per distinct leg speed on the diving model scheduled at it
 (:func:`remus_dynamics.surge.speed_schedule`), so a slower leg gets its own gains. With vertical
 avoidance off, items 2-4 are a pure function of (leg, diving state, altitude, last command,
@@ -34,13 +37,14 @@ from remus_dynamics.params import VehicleParams
 from remus_dynamics.surge import speed_schedule
 
 from .autopilot import Autopilot, AutopilotState, Command, build_autopilot, step
+from .degraded import lost_speed
 from .depth_control import DepthDesign, depth_command, design_depth, guard_depth, stern_plane
 from .params import AutopilotParams, SpeedParams
 from .vertical_avoidance import (Decision, VerticalAvoidance, avoidance_speed, over_or_around,
                                  resolve_avoidance, vertical_avoidance_term)
 
 __all__ = ['Autopilot3D', 'AutopilotState3D', 'Command3D', 'DECISIONS', 'Held',
-           'build_autopilot3d', 'initial_state3d', 'level_elevation', 'step3d']
+           'build_autopilot3d', 'initial_state3d', 'level_elevation', 'slowed', 'step3d']
 
 FloatArray = npt.NDArray[np.float64]
 DECISIONS: tuple[Decision, ...] = ('none', 'around', 'over')
@@ -117,10 +121,14 @@ def build_autopilot3d(params: AutopilotParams, vehicle: VehicleParams, start: tu
                       speeds: Sequence[float | None]) -> Autopilot3D:
     """Compile the 3-D autopilot; ``speeds`` None entries are the vehicle's U_o.
 
-    Raises ValueError when ``params`` has no enabled depth block.
+    Raises ValueError when ``params`` has no enabled depth block, or ``on_sonar_loss: slow``
+    without a ``speed`` block (its ``slow_fraction`` is the lost-ping speed).
     """
     if params.depth is None or not params.depth.enabled:
         raise ValueError('the 3-D autopilot needs an enabled depth block (autopilot.depth)')
+    if params.on_sonar_loss == 'slow' and params.speed is None:
+        raise ValueError('autopilot.on_sonar_loss: slow needs the autopilot.speed block '
+                         '(its slow_fraction)')
     depth = params.depth
     legs = [vehicle.speed if u is None else u for u in speeds]
     cache: dict[float, DepthDesign] = {}
@@ -145,6 +153,15 @@ def level_elevation(elevation: FloatArray, bearing: FloatArray, theta: float) ->
     s = (math.sin(theta) * np.cos(elevation) * np.cos(bearing)
          + math.cos(theta) * np.sin(elevation))
     return np.arcsin(np.clip(s, -1.0, 1.0))
+
+
+def slowed(ap: Autopilot3D, c3: Command3D) -> Command3D:
+    """``c3`` with the speed command of ``on_sonar_loss: slow`` (:func:`.degraded.lost_speed`:
+    the leg's cruise speed times ``speed.slow_fraction``, whether the avoidance slow-down is
+    enabled or not); the rest of the answer is the law's, which had no contacts."""
+    assert ap.speed is not None  # build_autopilot3d refuses slow without the block
+    return c3._replace(speed_command=lost_speed(ap.speeds[c3.command.waypoint],
+                                                ap.speed.slow_fraction))
 
 
 def initial_state3d() -> AutopilotState3D:

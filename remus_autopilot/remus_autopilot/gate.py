@@ -20,7 +20,9 @@ A lost ping (issue 13: the sonar's lost-ping cloud, :func:`gate_lost`) answers a
 contacts do, so lockstep goes on; until the next ping the law gets what
 :func:`remus_autopilot.degraded.on_ping` allows under :attr:`GatePlan.on_sonar_loss` (no
 contacts), and the debug vector's ``nearest_contact`` is NaN, which the mission node reads as
-degraded. Real silence still makes the state :func:`overdue`.
+degraded. Real silence still makes the state :func:`overdue`. A 3-D state answered while a lost
+ping is held gets :func:`~.autopilot3d.step3d` without returns (and, under ``slow``, the slowed
+speed command), as ``remus_mission.runner3d`` does.
 """
 from __future__ import annotations
 
@@ -39,9 +41,10 @@ from remus_msgs_py.lockstep import Answered, ping_due
 from remus_sonar.latency import DelayLine, delivered, sent
 
 from .autopilot import Autopilot, AutopilotState, Command, initial_state, step
-from .degraded import SonarLossPolicy, on_ping
+from .degraded import SonarLossPolicy, on_ping, slows
 from .range_rate import NO_TRACKS, ContactTracks, RangeRateParams, on_ping as range_rate_ping
-from .autopilot3d import DECISIONS, Autopilot3D, AutopilotState3D, Command3D, initial_state3d, step3d
+from .autopilot3d import (DECISIONS, Autopilot3D, AutopilotState3D, Command3D, initial_state3d,
+                          slowed, step3d)
 
 __all__ = ['Action', 'AnswerGate', 'GatePlan', 'NO_RETURNS3D', 'Older', 'Overdue', 'Pending', 'Reply',
            'Returns3D', 'State3D', 'debug_values', 'debug_values3d', 'gate_contacts', 'gate_lost',
@@ -162,8 +165,9 @@ def gate_mission(plan: GatePlan, gate: AnswerGate, ap: Autopilot | Autopilot3D
                  ) -> tuple[AnswerGate, Action]:
     """A new mission: the autopilot starts over at its first waypoint; a waiting state may go."""
     if isinstance(ap, Autopilot3D):
-        held = gate.held if isinstance(gate.held, Returns3D) else NO_RETURNS3D
-        latest = gate.latest if isinstance(gate.latest, Returns3D) else NO_RETURNS3D
+        held = gate.held if isinstance(gate.held, Returns3D) or gate.held is _LOST else NO_RETURNS3D
+        latest = (gate.latest if isinstance(gate.latest, Returns3D) or gate.latest is _LOST
+                  else NO_RETURNS3D)
         return _answer(plan, replace(gate, ap=ap, state=initial_state3d(), held=held, latest=latest))
     return _answer(plan, replace(gate, ap=ap, state=initial_state()))
 
@@ -189,7 +193,7 @@ def gate_contacts(plan: GatePlan, gate: AnswerGate, ns: int, rng: FloatArray,
 
 
 def gate_lost(plan: GatePlan, gate: AnswerGate, ns: int) -> tuple[AnswerGate, Action]:
-    """The sonar says the ping stamped ``ns`` was lost (planar runs)."""
+    """The sonar says the ping stamped ``ns`` was lost (planar and 3-D runs alike)."""
     return _contacts(plan, gate, ns, _LOST)
 
 
@@ -252,6 +256,8 @@ def _step(plan: GatePlan, ap: Autopilot | Autopilot3D, p: Pending, state: Any, h
         assert isinstance(s3, State3D)
         floor = s3.seabed
         altitude = None if floor != floor else floor - s3.xd.z
+        if held is _LOST:  # as remus_mission.runner3d: no returns, then the policy's speed
+            return _step3d_lost(plan, ap, p, s3, altitude, state)
         c3, state = step3d(ap, s3.x, s3.xd, altitude, state, held.obstacle_range,
                            held.obstacle_bearing, held.range, held.bearing, held.elevation)
         nearest = float(held.range.min()) if held.range.size else math.inf
@@ -262,6 +268,19 @@ def _step(plan: GatePlan, ap: Autopilot | Autopilot3D, p: Pending, state: Any, h
     cmd, state = step(ap, cast(VehicleState, p.x), state, rng, brg)
     nearest = math.nan if lost else float(rng.min()) if rng.size else math.inf
     return Reply(p.ns, debug_values(p.t, cmd, state.complete, nearest)), state
+
+
+def _step3d_lost(plan: GatePlan, ap: Autopilot3D, p: Pending, s3: State3D, altitude: float | None,
+                 state: Any) -> tuple[Reply, Any]:
+    """A 3-D state answered while a lost ping is held: :func:`step3d` without returns, the speed
+    :func:`~.autopilot3d.slowed` under ``slow``, ``nearest_contact`` NaN (degraded)."""
+    r = NO_RETURNS3D
+    c3, state = step3d(ap, s3.x, s3.xd, altitude, state, r.obstacle_range, r.obstacle_bearing,
+                       r.range, r.bearing, r.elevation)
+    if slows(plan.on_sonar_loss, True):
+        c3 = slowed(ap, c3)
+    return Reply(p.ns, debug_values3d(p.t, c3, state.planar.complete, math.nan, altitude,
+                                      s3.seabed)), state
 
 
 def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:

@@ -12,7 +12,8 @@ state with a rudder command and the debug vector, both stamped with the state an
 
 A lost ping (the sonar's lost-ping cloud, ``contract.LOST_PING_HEIGHT``) answers a due ping: the
 state is answered under ``autopilot.on_sonar_loss`` (:mod:`remus_autopilot.degraded`) and the
-debug vector's ``nearest_contact`` is NaN until the next ping.
+debug vector's ``nearest_contact`` is NaN until the next ping; in a 3-D run too (the cloud is
+the same; ``on_sonar_loss: slow``, 3-D only, also slows the speed command).
 
 ``latency:=S`` (the sonar's, in whole steps: ``remus_sonar.latency``): a ping's contacts are used
 from the first state S after it, in both modes, as the runner does.
@@ -57,6 +58,7 @@ from .autopilot import build_autopilot
 from .autopilot3d import build_autopilot3d
 from .gate import (Action, AnswerGate, GatePlan, Older, Overdue, Returns3D, State3D, gate_contacts,
                    gate_lost, gate_mission, gate_returns3d, gate_state, overdue)
+from .degraded import check_sonar_loss
 from .params import AutopilotParams, default_autopilot_data
 
 __all__ = ['AutopilotNode', 'main']
@@ -82,6 +84,9 @@ class AutopilotNode(Node):
             if opts[key] not in allowed:
                 raise ConfigError(source, key, f'expected one of {allowed}, got {opts[key]!r}')
         self.vertical = bool(opts['vertical'])
+        why = check_sonar_loss(self.params.on_sonar_loss, vertical=self.vertical)
+        if why:
+            raise ConfigError(source, 'autopilot.on_sonar_loss', why)
         if self.vertical:
             if opts['contacts_input'] != 'points':
                 raise ConfigError(source, 'contacts_input', "a 3-D (vertical) run reads the 3-D cloud "
@@ -180,8 +185,15 @@ class AutopilotNode(Node):
     def on_points3d(self, data: bytes) -> None:
         try:
             ns, rng, brg, elev, seabed = contacts3d_from_cdr(data)
-        except ConvertError as exc:
-            self.bad.drop(exc)
+        except ConvertError as exc:  # not the 3-D layout: the lost-ping cloud, or a bad message
+            try:
+                ns, _, _, lost = ping_from_cdr(data)
+            except ConvertError:
+                lost = False
+            if lost:  # contract.LOST_PING_HEIGHT: degraded, not silent (as on_points)
+                self.act(gate_lost(self.plan, self.gate, ns))
+            else:
+                self.bad.drop(exc)
             return
         obstacle = ~seabed
         self.act(gate_returns3d(self.plan, self.gate, ns,

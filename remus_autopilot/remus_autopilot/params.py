@@ -224,9 +224,10 @@ class AutopilotParams:
     depth: DepthControlParams | None = None
     vertical_avoidance: VerticalAvoidanceParams | None = None
     speed: SpeedParams | None = None
-    on_sonar_loss: Literal['keep_track', 'abort'] = 'keep_track'
+    on_sonar_loss: Literal['keep_track', 'abort', 'slow'] = 'keep_track'
     """What to do while the contacts of a lost ping are held (:mod:`remus_autopilot.degraded`):
-    steer the track without avoidance, or abort the mission."""
+    steer the track without avoidance, abort the mission, or (3-D only) steer the track at
+    ``speed.slow_fraction`` of the cruise speed."""
     range_rate: RangeRateParams | None = None
     """Contacts tracked ping to ping and the closing-contact avoidance option
     (:mod:`remus_autopilot.range_rate`, issue 12 item 8); None or ``enabled: false``: the thesis."""

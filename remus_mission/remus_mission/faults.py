@@ -17,7 +17,8 @@ live where they act: :mod:`remus_sonar.faults` (which pings are lost) and
 :mod:`remus_dynamics.faults` (command to fin angle, lost states); this module turns strings into
 their parameter blocks and holds the process faults' schedule (:func:`process_actions`), which
 the launcher follows. Every fault is off by default; a scenario without ``faults`` resolves and
-runs exactly as before.
+runs exactly as before. A ``vertical: true`` scenario takes the sonar faults only, and only it
+takes ``autopilot.on_sonar_loss: slow`` (:func:`check_vertical`).
 """
 from __future__ import annotations
 
@@ -25,12 +26,14 @@ import math
 from dataclasses import dataclass, field, replace
 from typing import Literal, NamedTuple, Sequence
 
+from remus_autopilot.degraded import SonarLossPolicy, check_sonar_loss
 from remus_dynamics.faults import RudderFaults
 from remus_msgs_py.params import ConfigError
 from remus_sonar.faults import SonarFaults
 
 __all__ = ['GRAMMAR', 'PROCESS_TARGETS', 'Faults', 'ProcessAction', 'ProcessFault', 'ProcessState',
-           'parse_fault', 'parse_fault_args', 'parse_faults', 'process_actions', 'stop_wall']
+           'check_vertical', 'parse_fault', 'parse_fault_args', 'parse_faults', 'process_actions',
+           'stop_wall']
 
 GRAMMAR = ('TARGET:KIND=ARGS, one of sonar:blackout=T0:T1, sonar:dropout=P, rudder:stuck=T, '
            'rudder:offset=DEG, rudder:delay=S, rudder:jitter=S, state:drop=P, NODE:kill=T, '
@@ -141,6 +144,24 @@ def parse_faults(specs: Sequence[str], source: str, where: str = 'faults', *, se
                           one.get(('rudder', 'delay'), 0.0), one.get(('rudder', 'jitter'), 0.0),
                           one.get(('state', 'drop'), 0.0), seed if rudder_seeded(one) else 0)
     return Faults(tuple(str(s) for s in specs), sonar, rudder, tuple(process))
+
+
+def check_vertical(specs: Sequence[str], on_sonar_loss: SonarLossPolicy, source: str,
+                   where: str = 'faults', *, vertical: bool) -> None:
+    """Refuse what a run of this dimension cannot do (one :class:`ConfigError`): in 3-D
+    (``vertical``) a fault other than ``sonar:blackout`` / ``sonar:dropout`` (rudder, state and
+    process faults are planar so far: the 3-D dynamics node and runner have no such law); in
+    a planar run ``on_sonar_loss: slow`` (no speed control), named ``autopilot.on_sonar_loss``."""
+    if vertical:
+        for i, spec in enumerate(specs):
+            if parse_fault(spec)[0] != 'sonar':
+                raise ConfigError(source, where, f"faults are planar so far but the sonar's "
+                                  f'(sonar:blackout, sonar:dropout): {where}[{i}] {spec!r} needs a '
+                                  'planar scenario (a vertical: true one takes no rudder, state or '
+                                  'process fault; docs/faults.md)')
+    why = check_sonar_loss(on_sonar_loss, vertical=vertical)
+    if why:
+        raise ConfigError(source, 'autopilot.on_sonar_loss', why)
 
 
 def rudder_seeded(one: dict[tuple[str, str], float]) -> bool:

@@ -16,6 +16,13 @@ Each step, at state (x_i, xd_i, u_i), in the order of docs/depth-control.md:
 
 Steps 1, 3 and 4 are the pure laws the ``remus-sonar`` and ``remus-dynamics`` nodes call, and 2
 the one ``remus-autopilot`` calls, so a lockstep run through the nodes is this runner's to the bit.
+
+Sonar faults (issue 13, docs/faults.md): a scenario with faults runs :func:`_run3d_faulted`, the
+same loop apart (a run without faults takes not one branch more): a due ping that
+:func:`remus_sonar.faults.ping_lost` loses is not computed and gives no returns, and until the
+next ping :func:`remus_autopilot.degraded.on_ping` decides (``slow``:
+:func:`remus_autopilot.autopilot3d.slowed`; ``abort``: the log ends at that state). Only sonar
+faults reach a 3-D run (``remus_mission.faults.check_vertical`` refuses the others).
 """
 from __future__ import annotations
 
@@ -30,13 +37,15 @@ import numpy.typing as npt
 
 from remus_autopilot.autopilot import Command
 from remus_autopilot.autopilot3d import (DECISIONS, Autopilot3D, Command3D, build_autopilot3d,
-                                         initial_state3d, step3d)
+                                         initial_state3d, slowed, step3d)
+from remus_autopilot.degraded import degraded_intervals, on_ping, slows
 from remus_dynamics.diving import DivingState
 from remus_dynamics.model import Current, VehicleState
 from remus_dynamics.params import FinsParams
 from remus_dynamics.plant3d import (SPEED_STEP, Plant3D, Vehicle3D, advance3d, apply_fins,
                                     compile_vehicle3d, fin_angles, initial_plant3d)
 from remus_sonar.fan3d import Contacts3D, Sonar3D, ping_3d
+from remus_sonar.faults import ping_lost
 from remus_sonar.gated3d import (NOT_QUIET, Fan3D, Quiet, compile_fan3d, ping_pitch,
                                  seabed_depth_function, shallowest_within)
 from remus_sonar.gated3d import gated_ping as gated_ping_at
@@ -139,6 +148,8 @@ def run3d(sim: Simulation3D, *, gate: bool = True) -> RunLog:
     Each step logs the plant, the answer and the seabed depth; :func:`_table` makes the columns.
     """
     s = sim.scenario
+    if s.faults.enabled:
+        return _run3d_faulted(sim)
     v = sim.vehicle
     plant = initial_plant3d(v, initial_vehicle_state(s), DivingState(0.0, 0.0, 0.0, s.start.depth))
     state = initial_state3d()
@@ -185,6 +196,56 @@ def run3d(sim: Simulation3D, *, gate: bool = True) -> RunLog:
         plant = advance3d(v, plant, applied[0], applied[1], c3.speed_command)
     return RunLog(_table(dt, plants, commands, floors, applied), state.planar.complete,
                   tuple(reached))
+
+
+def _run3d_faulted(sim: Simulation3D) -> RunLog:
+    """:func:`run3d` with the scenario's sonar faults (module docstring); ``degraded`` in the log."""
+    s = sim.scenario
+    v, ap, fan, dt = sim.vehicle, sim.autopilot, sim.fan, sim.dt
+    sonar_faults, policy, seed = s.faults.sonar, s.autopilot.on_sonar_loss, s.seed
+    plant = initial_plant3d(v, initial_vehicle_state(s), DivingState(0.0, 0.0, 0.0, s.start.depth))
+    state = initial_state3d()
+    contacts, obstacles, lost = _NOTHING, _NO_OBSTACLES, False
+    next_ping, quiet = 0.0, NOT_QUIET
+    floor_at = seabed_depth_function(s.world.seabed if s.world is not None else None)
+    plants: list[Plant3D] = []
+    commands: list[Command3D] = []
+    floors: list[float] = []
+    reasons: list[str] = []
+    reached: list[tuple[int, float]] = []
+    applied = (0.0, 0.0)
+    for i in range(sim.steps + 1):
+        t = i * dt
+        x, xd = plant.x, plant.xd
+        floor = floor_at(x.north, x.east)
+        altitude = None if floor != floor else floor - xd.z
+        if t >= next_ping:
+            lost = ping_lost(sonar_faults, seed, i, t)
+            if lost:  # not computed: the quiet zone stays as it was
+                contacts, obstacles = _NOTHING, _NO_OBSTACLES
+            else:
+                contacts, quiet = gated_ping_at(fan, quiet, x.north, x.east, xd.z, x.psi, xd.theta)
+                obstacles = obstacle_contacts(contacts)
+            next_ping = t + sim.sonar.planar.ping_period
+        decision = on_ping(policy, lost)
+        c3, state = step3d(ap, x, xd, altitude, state, obstacles.range, obstacles.bearing,
+                           contacts.range, contacts.bearing, contacts.elevation)
+        if slows(policy, lost):
+            c3 = slowed(ap, c3)
+        cmd = c3.command
+        if cmd.reached:
+            reached.append((cmd.waypoint, t))
+        applied = apply_fins(v, plant, cmd.rudder, c3.stern_plane)
+        plants.append(plant)
+        commands.append(c3)
+        floors.append(floor)
+        reasons.append(decision.reason)
+        if state.planar.complete or decision.abort or i == sim.steps:
+            break
+        plant = advance3d(v, plant, applied[0], applied[1], c3.speed_command)
+    times = [k * dt for k in range(len(plants))]
+    return RunLog(_table(dt, plants, commands, floors, applied), state.planar.complete,
+                  tuple(reached), tuple(degraded_intervals(times, reasons)))
 
 
 _STATE = [VehicleState._fields.index(n) for n in COLUMNS[1:6]]

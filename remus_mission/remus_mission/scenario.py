@@ -30,7 +30,8 @@ only, and not in ``remus-sim batch`` yet; a scenario without them resolves as be
 
 **Faults** (issue 13): ``faults:`` a list of spec strings (``sonar:blackout=60:120``, ...),
 parsed by :mod:`remus_mission.faults` into :attr:`Scenario.faults`; none by default, and a
-scenario without them resolves as before (docs/faults.md). Planar scenarios only.
+scenario without them resolves as before (docs/faults.md). A 3-D (vertical: true) scenario takes
+the sonar faults only, and only it takes ``autopilot.on_sonar_loss: slow`` (faults.check_vertical).
 """
 from __future__ import annotations
 
@@ -51,7 +52,7 @@ from remus_sonar.motion import Motion, MovingPoints, moving_points
 from remus_sonar.sonar import SonarParams, default_sonar_data
 from remus_sonar.world import BoxObstacle, Shape, obstacle_from_mapping, seabed_from_mapping
 
-from .faults import Faults, parse_faults
+from .faults import Faults, check_vertical, parse_faults
 from .obstacles import Obstacle, ObstacleSpec, World, compile_obstacles, compile_world
 
 __all__ = ['Mode', 'Scenario', 'ScenarioFile', 'StartPose', 'Waypoint', 'builtin_scenarios',
@@ -278,9 +279,7 @@ def scenario_from_mapping(data: Mapping[str, Any], source: str,
     if spec.vertical and navigation.enabled:
         raise ConfigError(source, 'navigation.enabled', 'the navigation estimate is planar so far '
                           '(docs/world.md); switch it off in a vertical scenario')
-    if spec.vertical and faults.enabled:
-        raise ConfigError(source, 'faults', 'faults are planar so far (docs/faults.md); a '
-                          'vertical: true scenario takes none')
+    check_vertical(faults.specs, autopilot.on_sonar_loss, source, vertical=spec.vertical)
     if not spec.vertical:
         _refuse_3d_keys(spec, shapes, seabed_data, source)
         return scenario

@@ -15,7 +15,9 @@ a grid's file absolute; empty: open water), every ping cut to ``reach`` [m]; the
 Faults (issue 13, :mod:`remus_sonar.faults`, parameters ``faults.blackout`` (flat pairs t0, t1
 [s]) and ``faults.dropout`` (P), keyed on ``seed`` and the step t / ``dt``): a lost ping is not
 computed; in lockstep it is answered with the lost-ping cloud (``contract.LOST_PING_HEIGHT``)
-and an empty LaserScan, so the autopilot is not stalled; in realtime nothing is published.
+and an empty LaserScan, so the autopilot is not stalled; in realtime nothing is published. A
+3-D run loses its pings the same way, with the same (planar-layout) lost-ping cloud: the
+height, not the fields, marks it.
 
 Moving obstacles (issue 12, item 7): ``obstacles.motion`` (JSON of
 :func:`remus_sonar.motion.motion_json`; empty: none moves) moves some of the points; each ping
@@ -101,10 +103,9 @@ class SonarNode(Node):
                                            moving=moving)
         self.real = params.realism.enabled  # the realistic sonar: draws keyed on seed and step
         self.seed, self.dt = int(opts['seed']), float(opts['dt'])
-        if self.faults.enabled and (self.fan is not None or not self.dt > 0.0):
-            raise ConfigError(source, 'dt' if self.fan is None else 'vertical',
-                              'sonar faults need dt > 0 (the dropout is keyed on the step) and a '
-                              'planar run')
+        if self.faults.enabled and not self.dt > 0.0:  # planar and 3-D alike
+            raise ConfigError(source, 'dt', 'sonar faults need dt > 0 (the dropout is keyed on '
+                              'the step)')
         if self.real and (self.fan is not None or not self.dt > 0.0):
             raise ConfigError(source, 'dt' if self.fan is None else 'vertical',
                               'the realistic sonar needs dt > 0 (its draws are keyed on the step) '

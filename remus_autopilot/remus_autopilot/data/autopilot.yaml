@@ -1,7 +1,7 @@
 # Autopilot of Fodrea (2002): line-of-sight guidance with a look-ahead point (III.D), waypoint
 # switching (eq. 45), sliding-mode heading control (III.C) and fuzzy obstacle avoidance (IV.C).
 # Degrees only here; the code works in radians.
-on_sonar_loss: keep_track   # keep_track | abort: while a lost ping's contacts are held (degraded.py)
+on_sonar_loss: keep_track   # keep_track | abort | slow (3-D: speed.slow_fraction x cruise): while a lost ping's contacts are held (degraded.py)
 guidance:
   look_ahead: 9.0            # "rabbit" distance [m] (eq. 44, 45)
   watch_radius: 2.0          # W_R [m] (eq. 45); a waypoint may set its own

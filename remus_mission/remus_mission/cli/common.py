@@ -10,7 +10,7 @@ import yaml
 
 from remus_msgs_py.params import ConfigError
 
-from ..faults import parse_fault_args, parse_faults
+from ..faults import check_vertical, parse_fault_args, parse_faults
 from ..scenario import Scenario, find_scenario, load_scenario
 from .errors import UsageError
 
@@ -112,13 +112,14 @@ def add_fault_arguments(parser: argparse.ArgumentParser) -> None:
 
 def apply_fault_args(scenario: Scenario, args: argparse.Namespace) -> Scenario:
     """``scenario`` with the ``--fault`` specs appended to its own ``faults`` (each checked
-    first: a ConfigError naming the bad ``--fault``), the one way ``local`` and ``run`` merge them."""
+    first: a ConfigError naming the bad ``--fault``), the one way ``local`` and ``run`` merge them;
+    what the run's dimension cannot do is refused here too (:func:`~..faults.check_vertical`:
+    only sonar faults in 3-D, ``on_sonar_loss: slow`` only in 3-D)."""
     extra = parse_fault_args(getattr(args, 'faults', None) or [])
+    specs = list(scenario.faults.specs) + extra
+    check_vertical(specs, scenario.autopilot.on_sonar_loss, f'{scenario.source} with --fault'
+                   if extra else scenario.source, vertical=scenario.vertical)
     if not extra:
         return scenario
-    if scenario.vertical:
-        raise ConfigError('--fault', '', 'faults are planar so far (docs/faults.md); the scenario '
-                          'is vertical: true')
-    specs = list(scenario.faults.specs) + extra
     return replace(scenario, faults=parse_faults(specs, f'{scenario.source} with --fault',
                                                  seed=scenario.seed))

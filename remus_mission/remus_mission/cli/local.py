@@ -58,8 +58,10 @@ def _main3d(args: argparse.Namespace, scenario: Scenario) -> int:
     metrics = summarize3d(scenario, log)
     if args.json:
         doc = {'scenario': scenario.name, 'mode': scenario.mode, 'vertical': True,
-               **metrics.as_json()}
+               **metrics.as_json(), **degraded_json(scenario, log.degraded)}
         print(json.dumps(json_ready(doc)))
     else:
         print(format_summary3d(scenario, metrics))
+        if log.degraded:
+            print(format_degraded(log.degraded))
     return 0 if log.completed and not metrics.planar.collision else 1
