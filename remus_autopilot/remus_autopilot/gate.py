@@ -101,6 +101,12 @@ class GatePlan:
     answered when they are first used) and the law gets the option's contacts, as the runner."""
     speed: float = 0.0
     """[m/s] The vehicle's surge for the tracker (the planar model's constant speed)."""
+    silence_ns: int = 0
+    """Realtime: once contacts have come, a state stamped more than this [ns of simulation
+    time] after the newest contacts (beyond the sonar's latency) is answered as after a lost ping,
+    under ``on_sonar_loss`` (issue 13: a silent sonar degrades the autopilot instead of leaving it
+    on stale contacts); 0: the latest contacts are held however old (lockstep never needs it: a
+    due ping waits for its contacts)."""
 
 
 class Pending(NamedTuple):
@@ -155,6 +161,8 @@ class AnswerGate:
     next_ping: float | None = None
     answered: Answered[Reply] = Answered()
     line: DelayLine | None = None
+    latest_ns: int = -1
+    """The stamp [ns] of :attr:`latest` (-1: no contacts yet)."""
     tracks: ContactTracks = NO_TRACKS
     tracked: tuple[Any, Any] = (None, None)
     """Realtime with the range-rate option: the contacts last tracked (compared by identity)
@@ -204,6 +212,8 @@ def gate_returns3d(plan: GatePlan, gate: AnswerGate, ns: int, returns: Returns3D
 
 
 def _contacts(plan: GatePlan, gate: AnswerGate, ns: int, got: Any) -> tuple[AnswerGate, Action]:
+    if not plan.lockstep:
+        gate = replace(gate, latest_ns=max(ns, gate.latest_ns))
     if not plan.lockstep and plan.latency_ns:  # realtime: due latency_ns after their ping
         return replace(gate, latest=got, line=sent(_line(plan, gate), ns, got)), None
     if not plan.lockstep or ns <= gate.answered.ns:
@@ -307,6 +317,8 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
         held = gate.latest
     if plan.latency_ns:
         line, held = delivered(_line(plan, replace(gate, line=line)), p.ns, held)
+    if _silent(plan, gate, p.ns):
+        held = _LOST
     law, tracked = held, gate.tracked
     if not plan.lockstep and plan.range_rate is not None:  # tracked once, at the first answer
         if held is tracked[0]:
@@ -319,6 +331,13 @@ def _answer(plan: GatePlan, gate: AnswerGate) -> tuple[AnswerGate, Action]:
                    next_ping=p.t + plan.ping_period if due else gate.next_ping,
                    answered=Answered(p.ns, reply), tracks=tracks, tracked=tracked)
     return gate, reply
+
+
+def _silent(plan: GatePlan, gate: AnswerGate, ns: int) -> bool:
+    """Realtime: whether the sonar has been silent too long for the state stamped ``ns``
+    (:attr:`GatePlan.silence_ns`; never before the first contacts)."""
+    return (not plan.lockstep and plan.silence_ns > 0 and gate.latest_ns >= 0
+            and ns - gate.latest_ns > plan.silence_ns + plan.latency_ns)
 
 
 def _tracked(plan: GatePlan, tracks: ContactTracks, p: Pending, got: Any) -> tuple[ContactTracks, Any]:

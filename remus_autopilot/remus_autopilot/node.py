@@ -8,7 +8,9 @@ state with a rudder command and the debug vector, both stamped with the state an
   answer waits for the contacts stamped with that state; otherwise the last ping's contacts are
   held, exactly as :func:`remus_mission.runner.run` does. Silence longer than
   ``contacts_timeout`` ends the node with exit code 3 naming the contacts topic.
-* ``mode:=realtime``: answers at once with the latest contacts (zero-order hold).
+* ``mode:=realtime``: answers at once with the latest contacts (zero-order hold), until the
+  sonar has been silent for ``sonar_silence`` seconds of simulation time (1.0; at least three
+  ping periods; 0: hold forever): then as after a lost ping, under ``autopilot.on_sonar_loss``.
 
 A lost ping (the sonar's lost-ping cloud, ``contract.LOST_PING_HEIGHT``) answers a due ping: the
 state is answered under ``autopilot.on_sonar_loss`` (:mod:`remus_autopilot.degraded`) and the
@@ -31,6 +33,7 @@ scenario's seabed mapping as JSON (empty: none) for the altimeter (seabed depth 
 from __future__ import annotations
 
 import json
+import math
 import time
 
 from rclpy.node import Node
@@ -78,6 +81,7 @@ class AutopilotNode(Node):
         opts = declare_mapping(self, {'mode': 'lockstep', 'ping_period': 0.0, 'latency': 0.0,
                                       'contacts_input': 'points',
                                       'state_input': 'ned', 'contacts_timeout': 5.0,
+                                      'sonar_silence': 1.0,
                                       'watch_radius': [], 'vertical': False, 'waypoint_depth': [],
                                       'waypoint_altitude': [], 'waypoint_speed': [], 'seabed': ''}, '')
         for key, allowed in (('mode', ('lockstep', 'realtime')), ('contacts_input', ('points', 'scan'))):
@@ -102,12 +106,18 @@ class AutopilotNode(Node):
             self.seabed_at = seabed_depth_function(seabed)
         if not float(opts['latency']) >= 0.0:
             raise ConfigError(source, 'latency', f"expected a sonar latency >= 0 s, got {opts['latency']!r}")
+        silence = float(opts['sonar_silence'])
+        if not (math.isfinite(silence) and silence >= 0.0):
+            raise ConfigError(source, 'sonar_silence', f'expected seconds >= 0 (0: hold the last '
+                              f'contacts however old), got {opts["sonar_silence"]!r}')
         rr = self.params.range_rate
         self.plan = GatePlan(opts['mode'] == 'lockstep', float(opts['ping_period']),
                              float(opts['contacts_timeout']), self.params.on_sonar_loss,
                              c.stamp_ns(float(opts['latency'])),
                              rr if rr is not None and rr.enabled and not self.vertical else None,
-                             self.vehicle.speed)
+                             self.vehicle.speed,
+                             # at least three ping periods: a slow sonar's gaps are not silence
+                             c.stamp_ns(max(silence, 3.0 * float(opts['ping_period']))) if silence else 0)
         self.watch_radius = [None if w < 0.0 else float(w) for w in opts['watch_radius']]
         self.gate = AnswerGate()
         self.bad = BadMessages(self.get_logger())

@@ -130,6 +130,26 @@ def test_realtime_answers_at_once_with_the_newest_contacts_whatever_their_stamp(
     assert reply.debug.nearest_contact == 25.0
 
 
+def test_a_realtime_sonar_silent_too_long_degrades_the_autopilot_until_contacts_come_again():
+    plan = GatePlan(lockstep=False, silence_ns=stamp_ns(0.5))
+    gate = gate_mission(plan, AnswerGate(), AP)[0]
+    gate, reply = _state(gate, 3, plan=plan)
+    assert reply.debug.nearest_contact == math.inf  # before the first contacts: not silence
+    gate, _ = _contacts(gate, 4, plan=plan)
+    nearest = []
+    for i in (5, 9, 10, 12):  # 0.1 s apart: contacts 0.1, 0.5, 0.6, 0.8 s old
+        gate, reply = _state(gate, i, plan=plan)
+        nearest.append(reply.debug.nearest_contact)
+    assert nearest[:2] == [25.0, 25.0] and all(math.isnan(v) for v in nearest[2:])  # degraded
+    gate, _ = _contacts(gate, 12, plan=plan)
+    gate, reply = _state(gate, 13, plan=plan)
+    assert reply.debug.nearest_contact == 25.0  # the sonar is back
+    held = GatePlan(lockstep=False)  # silence_ns 0: the old zero-order hold, however old
+    g = gate_mission(held, AnswerGate(), AP)[0]
+    g, _ = _contacts(g, 1, plan=held)
+    assert _state(g, 200, plan=held)[1].debug.nearest_contact == 25.0
+
+
 def test_the_debug_vector_is_built_by_name_from_the_command():
     cmd = step(AP, X, initial_state(), RNG, BRG)[0]
     debug = debug_values(1.5, cmd, True, 25.0)

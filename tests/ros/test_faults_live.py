@@ -75,6 +75,25 @@ def test_a_killed_autopilot_restarted_completes_in_realtime_and_the_gap_shows(tm
     assert_no_orphans(run_dir)
 
 
+def test_a_sonar_blackout_in_realtime_degrades_the_autopilot_over_the_window(tmp_path):
+    """issue 13's done-when in realtime: the sonar publishes nothing in the window; once it has
+    been silent ``sonar_silence`` (1 s) the autopilot flies keep_track, reported degraded in the
+    summary, mission.json and the bag's status, and recovers when the pings come back."""
+    run_dir = tmp_path / 'run'
+    proc = run_sim(['run', str(Path(__file__).parent / 'data' / 'short_obstacle.yaml'), '--mode',
+                    'realtime', '--rate', '5', '--fault', 'sonar:blackout=5:10', '--run-dir', str(run_dir),
+                    '--json'], timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr
+    (window,) = json.loads(proc.stdout)['degraded']
+    assert window['reason'] == 'sonar_lost' and 5.9 <= window['t_start'] <= 7.0, window
+    assert 10.0 <= window['t_end'] <= 11.0, window
+    assert json.loads((run_dir / 'mission.json').read_text())['degraded'] == [window]
+    degraded = {status_from_msg(deserialize_message(m.data, DiagnosticStatus)).get('degraded', '')
+                for m in iter_raw(run_dir / 'run.mcap', [c.STATUS.name])}
+    assert 'sonar_lost' in degraded and '' in degraded
+    assert_no_orphans(run_dir)
+
+
 def test_a_stopped_sonar_in_lockstep_fails_the_run_naming_the_sonar(tmp_path):
     run_dir = tmp_path / 'run'
     proc = run_sim(['run', 'appendix_a', '--run-dir', str(run_dir), '--no-record', '--timeout', '2',
