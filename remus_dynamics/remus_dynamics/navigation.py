@@ -25,9 +25,12 @@ import math
 from dataclasses import dataclass
 from typing import NamedTuple
 
+import numpy as np
+import numpy.typing as npt
+
 from remus_msgs_py.draws import Purpose, normal
 
-__all__ = ['NavEstimate', 'NavigationParams', 'advance_estimate', 'initial_estimate']
+__all__ = ['NavEstimate', 'NavigationParams', 'advance_estimate', 'estimate_track', 'initial_estimate']
 
 
 @dataclass(frozen=True)
@@ -93,3 +96,24 @@ def advance_estimate(p: NavigationParams, est: NavEstimate, seed: int, step: int
     c, s = math.cos(psi_m), math.sin(psi_m)
     return NavEstimate(est.north + dt * (u_m * c - v * s), est.east + dt * (u_m * s + v * c),
                        est.last_fix)
+
+
+def estimate_track(p: NavigationParams, seed: int, dt: float, speed: float,
+                   north: npt.NDArray[np.float64], east: npt.NDArray[np.float64],
+                   psi: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
+                   ) -> npt.NDArray[np.float64]:
+    """The believed positions (shape (n, 2)) along a logged run: its true ``north``, ``east``
+    [m], heading ``psi`` [rad] and sway ``v`` [m/s] per step ``dt`` [s] (shape (n,) each), the
+    surge being the planar model's constant ``speed``. The same calls as the run made, so the
+    result equals what the autopilot was given bit for bit: the metrics of a CSV or a bag need
+    no estimate logged beside the truth."""
+    out = np.empty((len(north), 2))
+    if not len(north):
+        return out
+    est = initial_estimate(float(north[0]), float(east[0]))
+    out[0] = est.north, est.east
+    for i in range(1, len(north)):
+        est = advance_estimate(p, est, seed, i, i * dt, dt, float(psi[i - 1]), speed,
+                               float(v[i - 1]), float(north[i]), float(east[i]))
+        out[i] = est.north, est.east
+    return out

@@ -19,6 +19,8 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 import numpy.typing as npt
 
+from remus_dynamics.navigation import estimate_track
+
 from .metrics import RunMetrics, Track, compute_metrics, navigation_error
 from .metrics3d import RunMetrics3D, Track3D, compute_metrics3d
 from .runner import COLUMNS, RunLog
@@ -64,18 +66,22 @@ def summarize3d(s: Scenario, log: RunLog) -> RunMetrics3D:
 
 def summarize_columns(s: Scenario, cols: dict[str, npt.NDArray[np.float64]],
                       reached: Sequence[tuple[int, float]], completed: bool) -> RunMetrics:
-    """Metrics of a run given as named columns (from a log, a CSV or a bag)."""
-    return compute_metrics(metrics_track(s), cols['t'], cols['north'], cols['east'], cols['psi'],
-                           cols['rudder'], cols['psi_oa'], cols['waypoint'], reached, completed)
+    """Metrics of a run given as named columns (from a log, a CSV or a bag); with the
+    navigation estimate, its error, the estimate rebuilt from the truth the columns hold
+    (:func:`remus_dynamics.navigation.estimate_track`)."""
+    m = compute_metrics(metrics_track(s), cols['t'], cols['north'], cols['east'], cols['psi'],
+                        cols['rudder'], cols['psi_oa'], cols['waypoint'], reached, completed)
+    if not s.navigation.enabled:
+        return m
+    believed = estimate_track(s.navigation, s.seed, s.dt, s.vehicle.speed, cols['north'],
+                              cols['east'], cols['psi'], cols['v'])
+    return replace(m, navigation_error=navigation_error(cols['north'], cols['east'], believed))
 
 
 def summarize(s: Scenario, log: RunLog) -> RunMetrics:
     """Metrics of an in-process run."""
     cols = {name: log.data[:, i] for i, name in enumerate(COLUMNS)}
-    m = summarize_columns(s, cols, log.reached, log.completed)
-    if log.estimate is None:
-        return m
-    return replace(m, navigation_error=navigation_error(cols['north'], cols['east'], log.estimate))
+    return summarize_columns(s, cols, log.reached, log.completed)
 
 
 def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] = COLUMNS) -> None:
