@@ -73,6 +73,7 @@ from .faults import (RudderFaults, WatchdogStage, apply_rudder_faults, initial_r
 from .health import RealtimeHealth, flat
 from .integrators import make_stepper
 from .model import Current, VehicleState, linear_steering
+from .navigation import NavigationParams, advance_estimate, initial_estimate
 from .params import DynamicsParams, VehicleParams, default_vehicle_data
 from .plant3d import Plant3D, advance3d, apply_fins, compile_vehicle3d, initial_plant3d
 from .run_params import RunParams
@@ -96,6 +97,11 @@ class DynamicsNode(Node):
         if self.faults.enabled and self.p.vertical:
             raise ConfigError(source, 'faults', 'rudder faults are planar so far (docs/faults.md)')
         self.rudder_faults = initial_rudder_faults(self.faults, self.p.dt)
+        self.nav = build(NavigationParams, declare_mapping(self, to_mapping(NavigationParams()),
+                                                           'navigation'), source, 'navigation')
+        if self.nav.enabled and self.p.vertical:
+            raise ConfigError(source, 'navigation.enabled', 'the navigation estimate is planar so far')
+        self.speed = vehicle.speed  # the planar model's surge, which the dead reckoning measures
         self.model = linear_steering(vehicle)
         self.current = Current(self.p.current.north, self.p.current.east)
         self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
@@ -104,6 +110,7 @@ class DynamicsNode(Node):
         self.clock_interval = self.p.clock_interval
         s = self.p.start
         self.x = VehicleState(s.north, s.east, math.radians(s.psi_deg), s.v, s.r)
+        self.est = initial_estimate(s.north, s.east)  # the navigation estimate (when enabled)
         self.memory: Any = None
         self.vertical = self.p.vertical
         self.answers = ANSWERS3D if self.vertical else (RUDDER_ANSWER,)
@@ -123,6 +130,9 @@ class DynamicsNode(Node):
         self.ned_pub = self.create_publisher(Float64MultiArray, c.STATE_NED.name, topic_profile(c.STATE_NED))
         self.odom_pub = self.create_publisher(Odometry, c.STATE.name, topic_profile(c.STATE))
         self.pose_pub = self.create_publisher(PoseStamped, c.POSE.name, topic_profile(c.POSE))
+        self.nav_pub = (self.create_publisher(Float64MultiArray, c.NAV_STATE_NED.name,
+                                              topic_profile(c.NAV_STATE_NED))
+                        if self.nav.enabled else None)
         self.live_tf = live_tf(self, self.p.publish_tf)  # None without tf2_msgs (the PyPI wheels)
         # the hot path publishes and takes CDR bytes (remus_msgs_py.cdr): no Python message objects
         self.rudder_sub = self.create_subscription(JointState, c.RUDDER.name, self.on_rudder,
@@ -209,6 +219,9 @@ class DynamicsNode(Node):
         if first and self.faults.state_drop > 0.0 and state_dropped(self.faults, self.step):
             self.dropped_states += 1
         else:
+            if self.nav_pub is not None:  # what the vehicle believes, for its autopilot
+                self.nav_pub.publish(state_ned_cdr(t, self.x._replace(north=self.est.north,
+                                                                      east=self.est.east)))
             self.ned_pub.publish(state_ned_cdr(t, self.x))
         if not skip or self.odom_pub.get_subscription_count():
             self.odom_pub.publish(odometry_cdr(ns, self.x, self.model.speed, self.current))
@@ -333,9 +346,20 @@ class DynamicsNode(Node):
         if self.plant is not None:
             self.step3d(aw.delta, aw.value(STERN_ANSWER), aw.value(SPEED_ANSWER))
         else:
+            before = self.x
             self.x, self.memory = self.stepper(self.x, self.memory, self.applied(aw.delta))
+            self.navigate(before)
         self.step += 1
         self.send_step()
+
+    def navigate(self, before: VehicleState) -> None:
+        """The navigation estimate at the step about to be counted, from the one the vehicle
+        flew from ``before`` (:func:`remus_dynamics.navigation.advance_estimate`, as the runner)."""
+        if self.nav_pub is not None:
+            step = self.step + 1
+            self.est = advance_estimate(self.nav, self.est, self.p.seed, step, step * self.p.dt,
+                                        self.p.dt, before.psi, self.speed, before.v, self.x.north,
+                                        self.x.east)
 
     def applied(self, delta: float) -> float:
         """The fin angle the rudder command ``delta`` gives over this step (rudder faults)."""
@@ -504,7 +528,9 @@ class DynamicsNode(Node):
             if self.plant is not None:
                 self.step3d(delta, self.held[STERN_ANSWER][0], self.held[SPEED_ANSWER][0])
             else:
+                before = self.x
                 self.x, self.memory = self.stepper(self.x, self.memory, self.applied(delta))
+                self.navigate(before)
             self.step += 1
         self.ticked = True
         self.publish_state()
@@ -525,6 +551,12 @@ class DynamicsNode(Node):
             # its first states would be lost, and realtime re-sends none
             missing.append(f'{known - matched} of the {known} subscribers on '
                            f'{self.ned_pub.topic_name} to be matched')
+        if self.nav_pub is not None:  # the autopilot steers on the estimate: match it first too
+            nav_matched = self.nav_pub.get_subscription_count()
+            nav_known = self.count_subscribers(self.nav_pub.topic_name)
+            if nav_matched < max(1, nav_known):
+                missing.append(f'a subscriber on {self.nav_pub.topic_name} (remus-autopilot, '
+                               'state_input:=estimate) to be matched')
         if self.count_publishers(self.rudder_sub.topic_name) < 1:
             missing.append(f'a rudder publisher on {self.rudder_sub.topic_name} (remus-autopilot)')
         if self.vertical:

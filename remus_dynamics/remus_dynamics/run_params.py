@@ -90,6 +90,8 @@ class RunParams:
     path reaches it, and realtime re-sends none). Lockstep needs none: its gate waits."""
     diagnostics_period: float = 1.0
     """[s, wall] between realtime ``/diagnostics`` messages."""
+    seed: int = 0
+    """The scenario's seed: the navigation estimate's draws are keyed on it and the step."""
     watchdog: WatchdogParams = WatchdogParams()
 
     def __post_init__(self) -> None:

@@ -56,6 +56,7 @@ from rclpy.node import Node
 
 from remus_autopilot.degraded import degraded_intervals, on_ping
 from remus_autopilot.guidance import line_of_sight, make_track, waypoint_reached
+from remus_dynamics.navigation import NavEstimate, advance_estimate, initial_estimate
 from remus_msgs_py import contract as c
 from remus_msgs_py.ros.convert import (ConvertError, ack_cdr, debug_from_cdr, obstacle_markers, path_msg,
                                    rudder_from_cdr, state_from_ned_cdr, status_msg)
@@ -147,6 +148,11 @@ class MissionNode(Node):
         self.track = make_track(start, wps, radii)
         self.guidance = self.s.autopilot.guidance
         self.steps = int(math.floor(self.s.duration / self.s.dt + 1e-9))
+        # issue 12: with the navigation estimate the autopilot switches waypoints on what the
+        # vehicle believes; the mission follows it there, rebuilding the estimate from the true
+        # states with the dynamics' own function, while its trajectory keeps the truth
+        self.nav = self.s.navigation if self.s.navigation.enabled else None
+        self.believed: tuple[NavEstimate, Any] | None = None  # the estimate, the state it is at
         self.vertical = self.s.vertical
         self.columns = COLUMNS3D if self.vertical else COLUMNS
         self.read_state = state3d_from_ned_cdr if self.vertical else state_from_ned_cdr
@@ -240,7 +246,8 @@ class MissionNode(Node):
             self.obstacle_pub.publish(obstacle_markers([o.name for o in self.s.obstacles],
                                                        points_at(self.s.obstacles, self.motions, t)))
         j = self.j
-        los = line_of_sight(self.track, j, x[0], x[1], self.guidance)
+        north, east = self.position(t, x)
+        los = line_of_sight(self.track, j, north, east, self.guidance)
         self.rows[ns] = [t, x[0], x[1], x[2], x[3], x[4], math.nan, 0.0, float(j), math.nan, math.nan, 0.0]
         if self.vertical:
             self.states3d[ns] = (t, *x)
@@ -261,6 +268,22 @@ class MissionNode(Node):
             self.finish('aborted', self.watchdog_abort[1])
             return
         self.acknowledge(ns)
+
+    def position(self, t: float, x: Any) -> tuple[float, float]:
+        """Where the autopilot believes the vehicle is at the state ``x`` (time ``t`` [s]): the
+        truth without the navigation estimate, else the estimate advanced from the previous
+        state (:func:`remus_dynamics.navigation.advance_estimate`; a state missed in realtime
+        is not made up for)."""
+        if self.nav is None:
+            return x[0], x[1]
+        if self.believed is None:
+            est = initial_estimate(x[0], x[1])
+        else:
+            est, prev = self.believed
+            est = advance_estimate(self.nav, est, self.s.seed, int(round(t / self.s.dt)), t,
+                                   self.s.dt, prev[2], self.s.vehicle.speed, prev[3], x[0], x[1])
+        self.believed = (est, x)
+        return est.north, est.east
 
     def acknowledge(self, ns: int) -> None:
         """Ack a state only once the answers to it can reach us (rudder, and debug unless

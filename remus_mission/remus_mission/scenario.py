@@ -434,13 +434,13 @@ def require_ideal_sonar(s: Scenario, command: str) -> None:
 
 
 def require_true_navigation(s: Scenario, command: str) -> None:
-    """Refuse the navigation estimate (issue 12, item 9) where it is not built yet: the nodes
-    and the vectorised batch core steer on the truth, so ``remus-sim run``, ``run-batch`` and
-    ``batch`` would fly without it under its name."""
+    """Refuse the navigation estimate (issue 12, item 9) where it is not built yet: the
+    vectorised batch core steers on the truth, so ``remus-sim batch`` would fly without it
+    under its name."""
     if s.navigation.enabled:
-        raise ConfigError(s.source, 'navigation.enabled', f'the navigation estimate is in '
-                          f'remus-sim local only so far (remus-sim {command} would steer on the '
-                          'true position: the nodes and the batch core do not estimate it yet)')
+        raise ConfigError(s.source, 'navigation.enabled', f'the navigation estimate is not in '
+                          f'remus-sim {command} yet (its vectorised core steers on the true '
+                          'position); run it with remus-sim local, run or run-batch')
 
 
 def _range_rate_on(s: Scenario) -> bool:

@@ -19,7 +19,7 @@ __all__ = [
     'DIAGNOSTICS', 'HEALTH_STATUS', 'HEALTH_ABORTED', 'LOST_PING_HEIGHT', 'FRAME_BASE', 'FRAME_MAP', 'FRAME_SONAR', 'OBSTACLES', 'PATH', 'POINTS', 'POINT_FIELDS',
     'POINT_FIELDS_3D', 'POSE', 'QosSpec', 'RUDDER', 'RUDDER_JOINT', 'SCAN', 'SPEED_COMMAND', 'STATE',
     'STATE_NED', 'STATE_NED3D_FIELDS', 'STATE_NED_FIELDS', 'STATUS', 'STATUS_KEYS', 'STERN_PLANE',
-    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_ENDED', 'MISSION_STATES', 'stamp_ns', 'topic_by_name',
+    'STERN_PLANE_JOINT', 'TOPICS', 'TOPICS3D', 'Topic', 'MISSION_ENDED', 'MISSION_STATES', 'NAV_STATE_NED', 'TOPICS_NAV', 'stamp_ns', 'topic_by_name',
 ]
 
 FRAME_MAP = 'map'
@@ -179,6 +179,13 @@ STATE_NED = Topic('/remus/state/ned', 'std_msgs/msg/Float64MultiArray', STREAM, 
                   'The same state as the model holds it, losslessly (layout STATE_NED_FIELDS); '
                   'the lockstep hot path: remus-sonar, remus-autopilot and remus-mission use it '
                   'because heading psi -> quaternion -> psi does not round-trip bit for bit.')
+NAV_STATE_NED = Topic('/remus/nav/state/ned', 'std_msgs/msg/Float64MultiArray', STREAM, 'NED',
+                      'remus-dynamics',
+                      'What the vehicle believes (issue 12: navigation: enabled): STATE_NED_FIELDS '
+                      'with north and east the navigation estimate (dead reckoning between position '
+                      'fixes, remus_dynamics.navigation) and psi, v, r true; same stamp as the true '
+                      'state. An onboard autopilot reads this, not /remus/state/ned (remus-autopilot: '
+                      'state_input:=estimate); the sonar, the mission and the metrics keep the truth.')
 POSE = Topic('/remus/pose', 'geometry_msgs/msg/PoseStamped', STREAM, FRAME_MAP, 'remus-dynamics',
              'Vehicle pose in map for viewers (Foxglove 3-D does not draw Odometry).')
 PATH = Topic('/remus/mission/path', 'nav_msgs/msg/Path', LATCHED, FRAME_MAP, 'remus-mission',
@@ -263,14 +270,16 @@ TOPICS3D: tuple[Topic, ...] = (STERN_PLANE, SPEED_COMMAND)
 """The topics only a 3-D (``vertical``) run adds to :data:`TOPICS`; a planar run has none of them."""
 TOPICS_IMAGE: tuple[Topic, ...] = (SONAR_IMAGE,)
 """The topic only a sonar-image run (``remus-sim run --sonar-image``) adds to :data:`TOPICS`."""
+TOPICS_NAV: tuple[Topic, ...] = (NAV_STATE_NED,)
+"""The topic only a run with the navigation estimate (``navigation: enabled``) adds."""
 
 
 def topic_by_name(name: str) -> Topic:
     """The contract entry for ``name``; raises KeyError naming the known topics."""
-    for topic in TOPICS + TOPICS3D + TOPICS_IMAGE:
+    for topic in TOPICS + TOPICS3D + TOPICS_IMAGE + TOPICS_NAV:
         if topic.name == name:
             return topic
-    known = ', '.join(t.name for t in TOPICS + TOPICS3D + TOPICS_IMAGE)
+    known = ', '.join(t.name for t in TOPICS + TOPICS3D + TOPICS_IMAGE + TOPICS_NAV)
     raise KeyError(f'{name!r} is not a contract topic (known: {known})')
 
 

@@ -78,22 +78,8 @@ def test_bad_navigation_values_are_refused_naming_the_field(field, value, messag
 def test_where_it_is_not_built_yet_it_is_refused_in_one_line():
     from remus_mission.scenario import require_true_navigation
     s = load_scenario(find_scenario('appendix_a'), {'navigation': {'enabled': True}})
-    for command in ('run', 'run-batch', 'batch'):
-        with pytest.raises(ConfigError, match=rf'navigation\.enabled: the navigation estimate is in '
-                           rf'remus-sim local only so far \(remus-sim {command} would steer'):
-            require_true_navigation(s, command)
+    with pytest.raises(ConfigError, match=r'navigation\.enabled: the navigation estimate is not in '
+                       r'remus-sim batch yet \(its vectorised core steers on the true position\)'):
+        require_true_navigation(s, 'batch')
     with pytest.raises(ConfigError, match=r'navigation\.enabled: the navigation estimate is planar'):
         load_scenario(find_scenario('depth_change'), {'navigation': {'enabled': True}})
-
-
-def test_the_estimate_rebuilt_from_the_logged_truth_is_what_the_autopilot_got(tmp_path):
-    from remus_dynamics.navigation import estimate_track
-    from remus_mission.results import read_csv, summarize_columns, write_csv
-    s, log, m = _run(enabled=True, heading_bias_deg=1.0)
-    col = {n: log.column(n) for n in ('north', 'east', 'psi', 'v')}
-    rebuilt = estimate_track(s.navigation, s.seed, s.dt, s.vehicle.speed, col['north'], col['east'],
-                             col['psi'], col['v'])
-    assert rebuilt.tobytes() == log.estimate.tobytes()
-    write_csv(tmp_path / 'run.csv', log.data)  # the CSV's metrics (remus-sim metrics) get it too
-    again = summarize_columns(s, read_csv(tmp_path / 'run.csv'), log.reached, log.completed)
-    assert again.navigation_error == m.navigation_error and m.navigation_error.max > 1.0

@@ -60,5 +60,5 @@ def test_odometry_headings_are_unwrapped_to_the_previous_one():
 
 
 def test_an_unknown_state_input_names_the_parameter():
-    with pytest.raises(ConfigError, match="state_input: expected one of \\('ned', 'odometry'\\), got 'pose'"):
+    with pytest.raises(ConfigError, match="state_input: expected one of \\('ned', 'odometry', 'estimate'\\), got 'pose'"):
         _input('pose')

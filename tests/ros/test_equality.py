@@ -176,3 +176,29 @@ def test_the_range_rate_option_through_the_nodes_equals_the_runner(tmp_path):
     plain = run(compile_scenario(load_scenario(find_scenario('crossing_contact'))))
     assert plain.data.shape != log.data.shape or not np.array_equal(plain.data, log.data)
     assert json.loads(proc.stdout)['cpa'][0]['distance'] > 5.0
+
+
+def test_the_navigation_estimate_through_the_nodes_equals_the_runner_and_is_recorded(tmp_path):
+    """issue 12, item 9: the dynamics publishes the estimate on contract.NAV_STATE_NED, the
+    autopilot steers on it (state_input:=estimate) and the mission switches waypoints on it, each
+    with the runner's function: the trajectory (the truth) and the summary with its
+    navigation_error equal local's, and the bag holds one estimate per state."""
+    over = {'navigation': {'enabled': True, 'heading_bias_deg': 1.0}}
+    proc = subprocess.run(sim_command('run', 'appendix_a', '--set', 'navigation.enabled=true', '--set',
+                                      'navigation.heading_bias_deg=1.0', '--json', '--run-dir',
+                                      str(tmp_path / 'run')),
+                          capture_output=True, text=True, env=sim_env(), timeout=300)
+    assert proc.returncode in (0, 1), proc.stderr
+    s = load_scenario(find_scenario('appendix_a'), over)
+    log = run(compile_scenario(s))
+    cols = read_csv(tmp_path / 'run' / 'trajectory.csv')
+    np.testing.assert_array_equal(np.column_stack([cols[c] for c in COLUMNS]), log.data)
+    local = {'scenario': s.name, 'mode': s.mode, **summarize(s, log).as_json()}
+    doc = json.loads(proc.stdout)
+    assert doc == json.loads(json.dumps(json_ready(local))) and doc['navigation_error']['max'] > 1.0
+    from remus_mission.recording.bag import iter_raw
+    from remus_msgs_py import contract as c
+    from remus_msgs_py.cdr import read_float64_array
+    believed = np.array([read_float64_array(m.data)[1:3] for m in
+                         iter_raw(tmp_path / 'run' / 'run.mcap', [c.NAV_STATE_NED.name])])
+    assert believed.tobytes() == log.estimate.tobytes()

@@ -36,7 +36,7 @@ from ..faults import PROCESS_TARGETS
 from ..launch.node_params import NODE_NAMES, node_args
 from ..metrics3d import RunMetrics3D
 from ..results import degraded_json, format_summary, format_summary3d, json_ready
-from ..scenario import Scenario, require_true_navigation
+from ..scenario import Scenario
 from .common import (add_fault_arguments, add_scenario_arguments, apply_fault_args, check_writable,
                      scenario_from_args)
 from .errors import UsageError
@@ -155,7 +155,6 @@ def main(args: argparse.Namespace) -> int:
     # handled signal is reset on exec), and every stop would wait out the SIGTERM deadline.
     signal.signal(signal.SIGINT, signal.default_int_handler)
     scenario = apply_fault_args(scenario_from_args(args), args)
-    require_true_navigation(scenario, 'run')  # the nodes steer on the truth so far
     if args.rate <= 0.0:
         raise UsageError(f'--rate must be > 0, got {args.rate}')
     if args.timeout <= 0.0:

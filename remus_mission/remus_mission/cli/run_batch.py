@@ -20,7 +20,7 @@ from typing import Any
 
 from ..analysis.fields import FieldError, FieldSpec, parse_field
 from ..results import json_ready
-from ..scenario import Scenario, require_planar, require_true_navigation
+from ..scenario import Scenario, require_planar
 from .common import check_writable, scenario_from_args
 from .errors import UsageError
 
@@ -76,7 +76,6 @@ def _scenario(args: argparse.Namespace, name: str | None) -> Scenario:
                              _scenario_mode_dest='scenario_mode')
     s = scenario_from_args(one)
     require_planar(s, 'run-batch')  # the nodes are planar (issue 11)
-    require_true_navigation(s, 'run-batch')
     return s
 
 

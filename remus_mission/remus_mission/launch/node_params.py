@@ -100,6 +100,9 @@ def node_parameters(s: Scenario, *, scenario_file: Path, run_dir: Path, mode: Mo
         out['sonar'].update(dt=s.dt)
         out['sonar']['obstacles']['motion'] = motion_json(moving)
     _add_faults(s, out, mode)
+    if s.navigation.enabled:  # issue 12: the dynamics estimates, the autopilot steers on it
+        out['dynamics'].update(navigation=to_mapping(s.navigation), seed=s.seed)
+        out['autopilot']['state_input'] = 'estimate'
     return out
 
 

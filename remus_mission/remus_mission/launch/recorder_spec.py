@@ -84,10 +84,13 @@ def recorder_process(scenario: Scenario, run_dir: Path, bag: Path, *, mode: Mode
         output=str(Path(bag).resolve()), overwrite=False,  # the file is reused by hand later
         # a 3-D run adds its stern-plane and speed commands to the contract's topics
         topics=RecorderParams().topics + (tuple(t.name for t in c.TOPICS3D) if scenario.vertical else ())
-        + (tuple(t.name for t in c.TOPICS_IMAGE) if image else ()),
+        + (tuple(t.name for t in c.TOPICS_IMAGE) if image else ())
+        + (tuple(t.name for t in c.TOPICS_NAV) if scenario.navigation.enabled else ()),
         scenario_file=str((run_dir / 'scenario.yaml').resolve()),
         lockstep=LockstepParams(name=RECORDER_PARTICIPANT, acknowledge=lockstep,
                                 ping_period=scenario.sonar.ping_period if lockstep else -1.0,
+                                per_step=LockstepParams().per_step  # issue 12: the estimate too
+                                + (tuple(t.name for t in c.TOPICS_NAV) if scenario.navigation.enabled else ()),
                                 per_ping=LockstepParams().per_ping
                                 + (tuple(t.name for t in c.TOPICS_IMAGE) if image else ()),
                                 clock_interval=clock_interval(run_clock_period(

@@ -137,7 +137,7 @@ or a ``std_msgs/Header`` (both start with sec, nanosec); ``array_t``, a contract
 
 _TIME_FIELDS = frozenset({'builtin_interfaces/Time', 'builtin_interfaces/msg/Time', 'time',
                           'std_msgs/Header', 'std_msgs/msg/Header', 'Header'})
-_ARRAY_T_TOPICS = frozenset({c.STATE_NED.name, c.DEBUG.name})
+_ARRAY_T_TOPICS = frozenset({c.STATE_NED.name, c.NAV_STATE_NED.name, c.DEBUG.name})
 _ENDIAN = {0: '>', 1: '<'}  # CDR_BE, CDR_LE (the second byte of the encapsulation header)
 
 

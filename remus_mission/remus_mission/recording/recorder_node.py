@@ -71,7 +71,9 @@ reader's side, and the writer learns of the reader from the same EDP exchange a 
 message published in between would be lost. Not shorter in lockstep either: the dynamics re-sends
 only the step it awaits, never an older one a lagging recorder missed (0.05 s stalled a fresh
 clone's demo run at its first step)."""
-_CONTRACT = frozenset(t.name for t in c.TOPICS + c.TOPICS3D)
+_NAMED_ONLY = c.TOPICS3D + c.TOPICS_IMAGE + c.TOPICS_NAV
+"""Contract topics a run adds only in some set-ups (3-D, sonar image, navigation estimate)."""
+_CONTRACT = frozenset(t.name for t in c.TOPICS + _NAMED_ONLY)
 
 
 @dataclass
@@ -186,7 +188,7 @@ class Recorder(Node):
         self._dropped: set[str] = set()
         self._closed = False
         self._mission_ended = False  # the last mission status taken says complete or aborted
-        for topic in c.TOPICS + c.TOPICS3D:  # a 3-D topic only when named (a vertical run's)
+        for topic in c.TOPICS + _NAMED_ONLY:  # those only when named (a vertical run's, ...)
             if self._filter(topic.name):
                 self._subscribe(topic.name, topic.type, self._contract_qos(topic), True)
         if self._sim_time and not self._filter(c.CLOCK.name):

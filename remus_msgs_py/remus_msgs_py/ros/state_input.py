@@ -3,7 +3,9 @@
 ``ned`` reads :data:`~remus_msgs_py.contract.STATE_NED` as CDR bytes (the model's doubles,
 bit-exact: the hot path of lockstep); ``odometry`` reads any REP-105 Odometry on
 :data:`~remus_msgs_py.contract.STATE` (a foreign navigation filter), its heading unwrapped to
-the nearest turn of the previous one so psi stays continuous. What to do with a state (answer,
+the nearest turn of the previous one so psi stays continuous; ``estimate`` reads
+:data:`~remus_msgs_py.contract.NAV_STATE_NED`, the same layout with the navigation estimate's
+position (what an onboard autopilot steers on, issue 12). What to do with a state (answer,
 repeat, drop: :class:`remus_msgs_py.lockstep.Answered`) is the caller's. With ``vertical``
 (a 3-D run) the state is the 3-D one (:func:`.convert3d.state3d_from_ned_cdr`, ``ned`` only).
 """
@@ -23,7 +25,7 @@ from .qos import topic_profile
 
 __all__ = ['STATE_INPUTS', 'StateInput', 'StateInputKind']
 
-StateInputKind = Literal['ned', 'odometry']
+StateInputKind = Literal['ned', 'odometry', 'estimate']
 STATE_INPUTS: tuple[str, ...] = get_args(StateInputKind)
 
 StateCallback = Callable[[float, int, NedState], None]
@@ -47,9 +49,10 @@ class StateInput:
         self.on_state = on_state
         self.bad = bad
         self.psi_prev: float | None = None  # the last heading read: what Odometry's is unwrapped to
-        if kind == 'ned':
+        if kind in ('ned', 'estimate'):
+            topic = c.STATE_NED if kind == 'ned' else c.NAV_STATE_NED
             self.subscription = node.create_subscription(
-                Float64MultiArray, c.STATE_NED.name, self.on_ned, topic_profile(c.STATE_NED), raw=True)
+                Float64MultiArray, topic.name, self.on_ned, topic_profile(topic), raw=True)
         else:
             self.subscription = node.create_subscription(
                 Odometry, c.STATE.name, self.on_odometry, topic_profile(c.STATE))
