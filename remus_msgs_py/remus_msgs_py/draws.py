@@ -23,7 +23,8 @@ import enum
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ['Purpose', 'normal', 'uniform', 'uniform_scalar']
+__all__ = ['Purpose', 'box_muller', 'normal', 'normal_seeds', 'uniform', 'uniform_scalar',
+           'seed_keys', 'uniform_keyed', 'uniform_seeds', 'uniform_seeds_multi']
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -108,5 +109,60 @@ def normal(seed: int, step: int, purposes: tuple[Purpose, Purpose], index: npt.A
     (``purposes``), so each value depends on its own key only."""
     u1 = uniform(seed, step, purposes[0], index)
     u2 = uniform(seed, step, purposes[1], index)
+    out: FloatArray = np.sqrt(-2.0 * np.log1p(-u1)) * np.cos(2.0 * np.pi * u2)
+    return out
+
+
+def uniform_seeds(seed: npt.ArrayLike, step: int, purpose: Purpose,
+                  index: npt.ArrayLike) -> FloatArray:
+    """:func:`uniform` of many runs at one step: entry k is ``uniform(seed[k], step, purpose,
+    index[k])`` bit for bit (``seed`` and ``index`` non-negative integers, broadcast together),
+    so the batch core draws a whole fleet's ping in one pass. The key's sum wraps modulo 2**64
+    in uint64 as the scalar one is masked."""
+    out: FloatArray = uniform_seeds_multi(seed, step, (purpose,), index)[0]
+    return out
+
+
+def uniform_seeds_multi(seed: npt.ArrayLike, step: int, purposes: tuple[Purpose, ...],
+                        index: npt.ArrayLike) -> FloatArray:
+    """:func:`uniform_seeds` for several purposes at once, shape ``(len(purposes),) +
+    broadcast(seed, index).shape``: one pass of the mixer instead of one per purpose (the
+    batch sonar's four noise streams), the same bits."""
+    return uniform_keyed(seed_keys(seed), step, purposes, index)
+
+
+def seed_keys(seed: npt.ArrayLike) -> npt.NDArray[np.uint64]:
+    """Each seed's share of the draw's key (``seed`` times its multiplier, modulo 2**64): what
+    :func:`uniform_keyed` takes, so a caller drawing every step computes it once."""
+    s = np.asarray(seed)
+    s = s.astype(np.uint64) if s.dtype != np.uint64 else s  # int64 -> uint64 wraps, as & _MASK
+    out: npt.NDArray[np.uint64] = s * np.uint64(_SEED_K)
+    return out
+
+
+def uniform_keyed(keys: npt.NDArray[np.uint64], step: int, purposes: tuple[Purpose, ...],
+                  index: npt.ArrayLike | None = None) -> FloatArray:
+    """:func:`uniform_seeds_multi` from :func:`seed_keys` (``index`` None: index 0 for all)."""
+    base = keys
+    if index is not None:
+        idx = np.asarray(index)
+        idx = idx.astype(np.uint64) if idx.dtype != np.uint64 else idx
+        base = idx * _GOLDEN + keys
+    rest = np.array([(step * _STEP_K + int(p) * _PURPOSE_K) & _MASK for p in purposes],
+                    dtype=np.uint64).reshape((-1,) + (1,) * base.ndim)
+    z = _mix(base[None, ...] + rest)
+    out: FloatArray = (z >> np.uint64(11)).astype(np.float64) * _TWO_53
+    return out
+
+
+def normal_seeds(seed: npt.ArrayLike, step: int, purposes: tuple[Purpose, Purpose],
+                 index: npt.ArrayLike) -> FloatArray:
+    """:func:`normal` of many runs at one step (as :func:`uniform_seeds` is :func:`uniform`)."""
+    u1, u2 = uniform_seeds_multi(seed, step, purposes, index)
+    return box_muller(u1, u2)
+
+
+def box_muller(u1: FloatArray, u2: FloatArray) -> FloatArray:
+    """:func:`normal`'s transform of its two uniform streams (one formula for both forms)."""
     out: FloatArray = np.sqrt(-2.0 * np.log1p(-u1)) * np.cos(2.0 * np.pi * u2)
     return out

@@ -4,7 +4,9 @@ The input is a flat list of candidate (run, point) pairs, sorted by run then poi
 the offsets from each run's vehicle to its point; the output is the contacts of every run's
 ping in the same order, as :func:`.sonar.ping` returns them run by run. Same steps in the same
 order: range mask, bearing (Appendix A: atan2(..) - psi), wrap, field of view, quantisation
-(with :func:`.sonar.quantise` itself, one formula for both).
+(with :func:`.sonar.quantise` itself, one formula for both). :func:`batch_ping_real` is
+:func:`.sonar.ping_real` of every run: the exact window, :mod:`.batch_realism`, then the same
+wrap and quantisation.
 
 :func:`batch_ping_3d` is the same for :func:`.fan3d.ping_3d`, calling its elementwise steps.
 """
@@ -16,10 +18,12 @@ from typing import NamedTuple
 import numpy as np
 import numpy.typing as npt
 
+from .batch_realism import BatchRealism, PoissonTable, RealismSwitches, batch_sense
 from .fan3d import Sonar3D, beam_directions, fan_angles, in_aperture, quantised
 from .sonar import quantise
 
-__all__ = ['PairContacts', 'PairContacts3D', 'batch_ping', 'batch_ping_3d']
+__all__ = ['PairContacts', 'PairContacts3D', 'batch_ping', 'batch_ping_3d', 'batch_ping_real',
+           'batch_window']
 
 FloatArray = npt.NDArray[np.float64]
 IntArray = npt.NDArray[np.intp]
@@ -33,6 +37,27 @@ class PairContacts(NamedTuple):
     bearing: FloatArray
 
 
+def batch_window(run: IntArray, d_north: FloatArray, d_east: FloatArray, dist2: FloatArray,
+                 psi: FloatArray, reach: FloatArray, half_fov: FloatArray, *,
+                 wrap_bearing: bool, apply_field_of_view: bool
+                 ) -> tuple[IntArray, IntArray, FloatArray, FloatArray]:
+    """The exact returns of every run's ping (:func:`batch_ping` before quantisation): the pair
+    indices kept, their runs, ranges [m] and bearings [rad], in the pairs' order."""
+    r = reach[run]
+    idx = np.flatnonzero(dist2 <= r * r)
+    run = run[idx]
+    rng = np.sqrt(dist2[idx])
+    if idx.size == 0:
+        return idx, run, rng, rng
+    brg = np.arctan2(d_east[idx], d_north[idx]) - psi[run]  # Appendix A: atan2(..) - psi
+    if wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    if apply_field_of_view:
+        keep = np.abs(brg) <= half_fov[run]  # = (|brg| - half_fov <= 0), as ping tests it
+        idx, run, rng, brg = idx[keep], run[keep], rng[keep], brg[keep]
+    return idx, run, rng, brg
+
+
 def batch_ping(run: IntArray, d_north: FloatArray, d_east: FloatArray, dist2: FloatArray,
                psi: FloatArray, reach: FloatArray, half_fov: FloatArray,
                range_resolution: FloatArray, bearing_resolution: FloatArray, *,
@@ -44,23 +69,52 @@ def batch_ping(run: IntArray, d_north: FloatArray, d_east: FloatArray, dist2: Fl
     (k,). Per run, shape (n,): heading ``psi`` [rad], ``reach`` [m], ``half_fov`` [rad] and the
     resolutions; the switches are the fleet's :class:`.sonar.Sonar` flags (a resolution > 0).
     """
-    r = reach[run]
-    idx = np.flatnonzero(dist2 <= r * r)
-    run = run[idx]
-    rng = np.sqrt(dist2[idx])
+    idx, run, rng, brg = batch_window(run, d_north, d_east, dist2, psi, reach, half_fov,
+                                      wrap_bearing=wrap_bearing,
+                                      apply_field_of_view=apply_field_of_view)
     if idx.size == 0:
-        return PairContacts(run, rng, rng)
-    brg = np.arctan2(d_east[idx], d_north[idx]) - psi[run]  # Appendix A: atan2(..) - psi
-    if wrap_bearing:
-        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
-    if apply_field_of_view:
-        keep = np.abs(brg) <= half_fov[run]  # = (|brg| - half_fov <= 0), as ping tests it
-        run, rng, brg = run[keep], rng[keep], brg[keep]
+        return PairContacts(run, rng, brg)
+    return _quantised(run, rng, brg, range_resolution, bearing_resolution,
+                      quantise_range=quantise_range, quantise_bearing=quantise_bearing)
+
+
+def _quantised(run: IntArray, rng: FloatArray, brg: FloatArray, range_resolution: FloatArray,
+               bearing_resolution: FloatArray, *, quantise_range: bool,
+               quantise_bearing: bool) -> PairContacts:
     if quantise_range:
         rng = quantise(rng, range_resolution[run])
     if quantise_bearing:
         brg = quantise(brg, bearing_resolution[run])
     return PairContacts(run, rng, brg)
+
+
+def batch_ping_real(switches: RealismSwitches, rp: BatchRealism, keys: npt.NDArray[np.uint64],
+                    step: int, run: IntArray, point: IntArray, d_north: FloatArray,
+                    d_east: FloatArray, dist2: FloatArray, psi: FloatArray, reach: FloatArray,
+                    ts: FloatArray, range_resolution: FloatArray,
+                    bearing_resolution: FloatArray, *, wrap_bearing: bool,
+                    apply_field_of_view: bool, quantise_range: bool, quantise_bearing: bool,
+                    clutter: PoissonTable | None = None,
+                    clutter_reach: FloatArray | None = None) -> PairContacts:
+    """:func:`.sonar.ping_real` of every run at simulation ``step``: the exact window over the
+    pairs (``point``: each pair's obstacle point, ``ts`` (n, p) each run's point target
+    strengths [dB]), :func:`.batch_realism.batch_sense` with each run's seed ``keys``
+    (:func:`remus_msgs_py.draws.seed_keys`; and the runs'
+    ``clutter`` count table; ``clutter_reach``: see :func:`.batch_realism.batch_sense`), then
+    wrap and quantisation as the scalar ping does them. ``reach`` must include
+    :func:`.realism.noise_reach`, as the runner's does."""
+    idx, run, rng, brg = batch_window(run, d_north, d_east, dist2, psi, reach, rp.half_fov,
+                                      wrap_bearing=wrap_bearing,
+                                      apply_field_of_view=apply_field_of_view)
+    pt = point[idx]
+    run, rng, brg = batch_sense(switches, rp, keys, step, run, rng, brg, pt, ts[run, pt], clutter,
+                                clutter_reach)
+    if run.size == 0:
+        return PairContacts(run, rng, brg)
+    if wrap_bearing:
+        brg = np.mod(brg + np.pi, 2.0 * np.pi) - np.pi
+    return _quantised(run, rng, brg, range_resolution, bearing_resolution,
+                      quantise_range=quantise_range, quantise_bearing=quantise_bearing)
 
 
 class PairContacts3D(NamedTuple):

@@ -229,11 +229,3 @@ def test_a_vertical_scenario_with_the_realistic_sonar_is_refused_naming_the_bloc
     err = capsys.readouterr().err
     assert code == 2 and 'sonar.clutter.enabled' in err and 'planar so far' in err
 
-
-def test_batch_refuses_the_realistic_sonar_with_one_line(tmp_path, capsys, monkeypatch):
-    monkeypatch.chdir(tmp_path)
-    code = cli_main(['batch', 'appendix_a', '--runs', '3', '--out', 'rows.csv',
-                     '--set', 'sonar.occlusion.enabled=true'])
-    err = capsys.readouterr().err.strip()
-    assert code == 2 and len(err.splitlines()) == 1 and 'sonar.occlusion.enabled' in err
-    assert not any(tmp_path.iterdir())  # nothing written

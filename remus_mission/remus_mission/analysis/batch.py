@@ -6,6 +6,9 @@ combination and a base ``seed``. Row ``k`` of the result is combination ``k // r
 replicate ``i = k % runs``; replicate i draws its field from ``run_generator(seed, i)``, so
 every combination sees the same fields (common random numbers: a parameter's effect is not
 mixed with field-to-field scatter) and any row can be rebuilt alone (:func:`export_run`).
+With the realistic sonar on, replicate i also draws its pings with its own seed,
+:func:`sonar_seed` (the scenario's ``seed`` + 2**32 x the batch seed + i), again the same in
+every combination; the exported row carries it as its ``seed``.
 
 The runs are cut into fixed chunks of ``chunk`` replicates, each simulated by the batch core
 (:mod:`.batch_core`) in one call; an executor (:mod:`.executors`: this process, a local process
@@ -43,7 +46,7 @@ from .fleet3d import pack3d
 from .sweep import Sweep, SweepError, combinations, overrides_for
 
 __all__ = ['BatchPlan', 'ROW_FIELDS', 'ROW_FIELDS3D', 'export_run', 'make_plan', 'run_batch',
-           'summarize_rows', 'write_rows']
+           'sonar_seed', 'summarize_rows', 'write_rows']
 
 ROW_FIELDS = ('run', 'combination', 'replicate', 'seed', 'outcome', 'completed', 'collision',
               'mission_time', 'duration', 'waypoints_reached', 'clearance', 'rudder_reversals',
@@ -102,7 +105,17 @@ def _combo_scenario(plan: BatchPlan, combo: Mapping[str, Any]) -> Scenario:
         raise SweepError(f'--sweep {what}: {exc.field or "scenario"}: {exc.problem}') from None
 
 
+def sonar_seed(plan: BatchPlan, s: Scenario, replicate: int) -> int:
+    """The seed of replicate ``replicate``'s realistic-sonar draws: the scenario's ``seed`` +
+    2**32 x the batch ``--seed`` + the replicate, so replicates differ, every combination
+    shares them (common random numbers) and replicate 0 of batch seed 0 is ``remus-sim local``
+    of the scenario itself."""
+    return s.seed + (plan.seed << 32) + replicate
+
+
 def _field_scenario(plan: BatchPlan, s: Scenario, replicate: int) -> Scenario:
+    if s.sonar.realism.enabled:  # the ideal sonar draws nothing: its rows keep their seed
+        s = dataclasses.replace(s, seed=sonar_seed(plan, s, replicate))
     if plan.field is None:
         return s
     specs = random_field(plan.field, (s.start.north, s.start.east),
@@ -142,7 +155,8 @@ def _chunk(job: tuple[BatchPlan, int, int, int]) -> list[dict[str, Any]]:
     sims: list[Simulation] = []
     for i in range(first, last):
         sf = _field_scenario(plan, s, i)
-        sims.append(dataclasses.replace(base, scenario=sf, sonar=Sonar.from_params(s.sonar, sf.points)))
+        sims.append(dataclasses.replace(base, scenario=sf, sonar=Sonar.from_params(
+            s.sonar, sf.points, target_strength=sf.point_target_strength)))
     res = simulate_fleet(pack(sims))
     return [_row(plan, c, i, res, k, sims[k].scenario) for k, i in enumerate(range(first, last))]
 

@@ -10,6 +10,10 @@ A run follows ``runner.run`` of the same Simulation to round-off (about 1e-12 m)
 bit: numpy's SIMD atan2/tanh/exp/sin/cos may differ from ``math``'s in the last bit; every other
 operation is the same. The clearance is exact (at the vertices) for points within the sonar
 reach and sampled at the culls farther away. Culling and its cost: docs/performance.md, "Batch".
+
+With the realistic sonar (``Structure.realism``) the ping is
+:func:`remus_sonar.batch.batch_ping_real`, each run drawing with its scenario's seed
+(docs/sonar-realism.md, "In the batch core"); without it, the code path is the ideal one.
 """
 from __future__ import annotations
 
@@ -23,7 +27,9 @@ from remus_autopilot.batch import (BatchAvoidance, BatchController, batch_avoida
                                    batch_heading_error, batch_line_of_sight, batch_rudder,
                                    batch_waypoint_reached)
 from remus_dynamics.batch import BatchState, BatchSteering, BatchZoh, make_batch_stepper
-from remus_sonar.batch import batch_ping
+from remus_msgs_py.draws import seed_keys
+from remus_sonar.batch import PairContacts, batch_ping, batch_ping_real
+from remus_sonar.batch_realism import BatchRealism, PoissonTable, poisson_table
 
 from ..batch_metrics import RunningMetrics, accumulate, pair_contacts, sample_clearance
 from ..runner import COLUMNS
@@ -76,15 +82,21 @@ class _Laws(NamedTuple):
     controller: BatchController
     avoidance: BatchAvoidance
     zoh: BatchZoh | None
+    realism: BatchRealism | None
+    clutter: PoissonTable | None
 
 
 def _laws(st: Structure, p: dict[str, FloatArray]) -> _Laws:
     zoh = (BatchZoh(tuple(p[f'full_{k}'] for k in range(12)),
                     tuple(p[f'half_{k}'] for k in range(12)))
            if st.integrator == 'exact' else None)
+    realism = (BatchRealism(*(p[f'realism_{k}'] for k in BatchRealism._fields))
+               if st.realism is not None else None)
+    clutter = (poisson_table(p['realism_clutter_rate'])
+               if st.realism is not None and st.realism.clutter else None)
     return _Laws(BatchSteering(*(p[k] for k in BatchSteering._fields)),
                  BatchController(*(p[k] for k in BatchController._fields)),
-                 BatchAvoidance(*(p[k] for k in BatchAvoidance._fields)), zoh)
+                 BatchAvoidance(*(p[k] for k in BatchAvoidance._fields)), zoh, realism, clutter)
 
 
 def simulate_fleet(fleet: Fleet, *, margin: float = 5.0, record: bool = False,
@@ -119,12 +131,14 @@ def simulate_fleet(fleet: Fleet, *, margin: float = 5.0, record: bool = False,
         met = pair_contacts(met, pairs.run, dn, de, dist2, x['psi'], p['hull_length'],
                             p['hull_diameter'])
         if t >= next_ping:
-            seen = batch_ping(pairs.run, dn, de, dist2, x['psi'], p['reach'], p['half_fov'],
-                              p['range_resolution'], p['bearing_resolution'],
-                              wrap_bearing=st.wrap_bearing,
-                              apply_field_of_view=st.apply_field_of_view,
-                              quantise_range=st.quantise_range,
-                              quantise_bearing=st.quantise_bearing)
+            seen = (batch_ping(pairs.run, dn, de, dist2, x['psi'], p['reach'], p['half_fov'],
+                               p['range_resolution'], p['bearing_resolution'],
+                               wrap_bearing=st.wrap_bearing,
+                               apply_field_of_view=st.apply_field_of_view,
+                               quantise_range=st.quantise_range,
+                               quantise_bearing=st.quantise_bearing)
+                    if laws.realism is None else _ping_real(st, laws, i, x, p, pairs, dn, de,
+                                                            dist2))
             x['psi_oa'], x['in_window'] = batch_avoidance_term(
                 laws.avoidance, len(x['north']), seen.run, seen.range, seen.bearing,
                 inclusive=st.threshold_inclusive,
@@ -179,6 +193,8 @@ def _initial(fleet: Fleet, p: dict[str, FloatArray]) -> _Arrays:
         'cull_north': np.full(n, np.inf), 'cull_east': np.full(n, np.inf),
         'ids': np.arange(n, dtype=np.intp), 'running': np.ones(n, dtype=bool),
     }
+    if fleet.seeds is not None and fleet.target_strength is not None:  # the realistic sonar
+        x['seed_key'], x['ts'] = seed_keys(fleet.seeds), fleet.target_strength.copy()
     for name, key in _LEG:
         x[name] = tr[key][:, 0].copy()
     x['leg_n'] = x['wn'] - x['on']
@@ -204,8 +220,10 @@ def _next_leg(x: _Arrays, tracks: dict[str, FloatArray],
 class _Pairs:
     """Candidate (run, point) pairs within cull range, sorted by run then point order."""
 
-    def __init__(self, run: npt.NDArray[np.intp], north: FloatArray, east: FloatArray) -> None:
+    def __init__(self, run: npt.NDArray[np.intp], point: npt.NDArray[np.intp], north: FloatArray,
+                 east: FloatArray) -> None:
         self.run = run
+        self.point = point
         self.north = north
         self.east = east
 
@@ -226,8 +244,33 @@ def _cull(x: _Arrays, p: dict[str, FloatArray], pts_n: FloatArray,
     radius = p['reach'] + margin
     hit_run, hit_point = np.nonzero(dist2 <= (radius * radius)[:, None])
     x['cull_north'], x['cull_east'] = x['north'].copy(), x['east'].copy()
-    return (_Pairs(hit_run.astype(np.intp), pts_n[hit_run, hit_point], pts_e[hit_run, hit_point]),
-            met)
+    return (_Pairs(hit_run.astype(np.intp), hit_point.astype(np.intp), pts_n[hit_run, hit_point],
+                   pts_e[hit_run, hit_point]), met)
+
+
+def _ping_real(st: Structure, laws: _Laws, i: int, x: _Arrays, p: dict[str, FloatArray],
+               pairs: _Pairs, dn: FloatArray, de: FloatArray, dist2: FloatArray) -> PairContacts:
+    """The realistic sonar's ping at step ``i`` (:func:`remus_sonar.batch.batch_ping_real`),
+    each run drawing with its own seed, as ``runner.run`` calls ``ping_real``. The reach is the
+    runner's (widened by the noise's reach), and the cull spans reach + margin. Clutter beyond
+    the reach is dropped where a zero-weight contact cannot enter the avoidance window (it is
+    beyond the law's relevance range: the runner's own argument for its reach), and kept
+    where it can."""
+    assert st.realism is not None and laws.realism is not None
+    return batch_ping_real(st.realism, laws.realism, x['seed_key'], i, pairs.run, pairs.point,
+                           dn, de, dist2, x['psi'], p['reach'], x['ts'], p['range_resolution'],
+                           p['bearing_resolution'], wrap_bearing=st.wrap_bearing,
+                           apply_field_of_view=st.apply_field_of_view,
+                           quantise_range=st.quantise_range, quantise_bearing=st.quantise_bearing,
+                           clutter=laws.clutter, clutter_reach=_clutter_reach(st, p))
+
+
+def _clutter_reach(st: Structure, p: dict[str, FloatArray]) -> FloatArray:
+    """Per run: the reach where a contact of zero weight stays out of the window, else inf."""
+    thr = p['threshold']
+    ignored = thr > 0.0 if st.threshold_inclusive else thr >= 0.0
+    out: FloatArray = np.where(ignored, p['reach'], np.inf)
+    return out
 
 
 def _autopilot(st: Structure, x: _Arrays, p: dict[str, FloatArray], laws: _Laws

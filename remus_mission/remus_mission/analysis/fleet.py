@@ -18,6 +18,7 @@ import numpy.typing as npt
 
 from remus_dynamics.batch import pack_zoh
 from remus_dynamics.integrators import ExactStepper
+from remus_sonar.batch_realism import BatchRealism, RealismSwitches, realism_numbers, switches_of
 
 from ..runner import Simulation
 
@@ -42,6 +43,8 @@ class Structure(NamedTuple):
     ping_period: float
     threshold_inclusive: bool
     appendix_increase_weight: bool
+    realism: RealismSwitches | None = None
+    """The realistic sonar's blocks (:mod:`remus_sonar.batch_realism`); None: the ideal one."""
 
 
 def structure_of(sim: Simulation) -> Structure:
@@ -51,7 +54,7 @@ def structure_of(sim: Simulation) -> Structure:
                      ap.heading_wrap, sonar.apply_field_of_view, sonar.wrap_bearing,
                      sonar.range_resolution > 0.0, sonar.bearing_resolution > 0.0,
                      sonar.ping_period, ap.avoidance.inclusive,
-                     ap.avoidance.appendix_increase_weight)
+                     ap.avoidance.appendix_increase_weight, switches_of(sonar.realism))
 
 
 @dataclass(frozen=True)
@@ -71,6 +74,10 @@ class Fleet:
     legs: npt.NDArray[np.intp]
     points_north: FloatArray
     points_east: FloatArray
+    seeds: npt.NDArray[np.int64] | None = None
+    """With the realistic sonar: each run's seed (its scenario's ``seed``), shape (n,)."""
+    target_strength: FloatArray | None = None
+    """With the realistic sonar: each point's target strength [dB], shape (n, p_max)."""
 
     def __len__(self) -> int:
         return int(self.legs.shape[0])
@@ -145,7 +152,23 @@ def pack(sims: Sequence[Simulation]) -> Fleet:
     for i, s in enumerate(sims):
         pn[i, :len(s.sonar.grid.north)] = s.sonar.grid.north
         pe[i, :len(s.sonar.grid.east)] = s.sonar.grid.east
-    return Fleet(structure, values, track, legs, pn, pe)
+    if structure.realism is None:
+        return Fleet(structure, values, track, legs, pn, pe)
+    values.update(_realism_values(sims))
+    seeds = np.array([s.scenario.seed for s in sims], dtype=np.int64)
+    ts = np.zeros((len(sims), p_max))
+    for i, s in enumerate(sims):
+        if s.sonar.target_strength is not None:
+            ts[i, :len(s.sonar.target_strength)] = s.sonar.target_strength
+    return Fleet(structure, values, track, legs, pn, pe, seeds, ts)
+
+
+def _realism_values(sims: Sequence[Simulation]) -> dict[str, FloatArray]:
+    """The realistic sonar's per-run numbers, ``realism_<field>`` of
+    :class:`remus_sonar.batch_realism.BatchRealism`."""
+    rows = [realism_numbers(s.sonar.realism, s.sonar.max_range, s.sonar.half_fov) for s in sims]
+    return {f'realism_{k}': np.array([r[k] for r in rows], dtype=np.float64)
+            for k in BatchRealism._fields}
 
 
 def _exact_matrices(sims: Sequence[Simulation]) -> dict[str, FloatArray]:
