@@ -412,17 +412,13 @@ def require_planar(s: Scenario, command: str) -> None:
 
 
 def require_ideal_sonar(s: Scenario, command: str) -> None:
-    """Refuse what the vectorised core (``remus-sim batch``) does not model yet: faults, the
-    sonar's latency, moving obstacles and range rate, one ConfigError naming the first field
-    switched on. The realistic sonar's four blocks (detection, measurement, clutter,
-    occlusion) are in it (:mod:`remus_sonar.batch_realism`)."""
+    """Refuse what the vectorised core (``remus-sim batch``) does not model yet: faults,
+    moving obstacles and range rate, one ConfigError naming the first field switched on. The
+    realistic sonar's four blocks (detection, measurement, clutter, occlusion) and the sonar's
+    latency are in it (:mod:`remus_sonar.batch_realism`, :func:`remus_sonar.latency.take_runs`)."""
     if s.faults.enabled:  # issue 13: the vectorised core has no faults
         raise ConfigError(s.source, 'faults', f'faults are not in remus-sim {command} yet (its '
                           'vectorised core has none); run them with remus-sim local or run')
-    if s.sonar.latency:
-        raise ConfigError(s.source, 'sonar.latency', f'the sonar latency is not in remus-sim '
-                          f'{command} yet (its vectorised core uses each ping at once); run it '
-                          'with remus-sim local, run or run-batch')
     if s.moving:
         raise ConfigError(s.source, _first_motion(s), f'moving obstacles are not in '
                           f'remus-sim {command} yet (its vectorised core culls fixed points); run '

@@ -17,7 +17,7 @@ from typing import Any
 
 import remus_msgs_py.contract as c
 
-__all__ = ['DelayLine', 'delivered', 'latency_ns', 'latency_steps', 'sent']
+__all__ = ['DelayLine', 'delivered', 'latency_ns', 'latency_steps', 'sent', 'take_runs']
 
 
 def latency_steps(latency: float, dt: float) -> int:
@@ -52,3 +52,11 @@ def delivered(line: DelayLine, ns: int, held: Any) -> tuple[DelayLine, Any]:
     if k == 0:
         return line, held
     return DelayLine(line.delay_ns, line.queue[k:]), line.queue[k - 1][1]
+
+
+def take_runs(line: DelayLine, keep: Any) -> DelayLine:
+    """The batch twin's line (``remus_mission.analysis.batch_core``: keyed on step numbers, each
+    value a tuple of per-run arrays) with only the runs at positions ``keep`` left, as the batch
+    core drops its finished runs."""
+    return DelayLine(line.delay_ns, tuple((due, tuple(a[keep] for a in value))
+                                          for due, value in line.queue))

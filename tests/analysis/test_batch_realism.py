@@ -169,11 +169,11 @@ def test_a_batch_row_with_the_realistic_sonar_is_its_exported_scenario_run_local
         assert 0.0 <= rows[row]['clearance'] - m.min_clearance <= 2e-3  # vertex vs segment
 
 
-def test_batch_accepts_the_four_blocks_and_still_refuses_the_rest():
+def test_batch_accepts_the_four_blocks_and_the_latency_and_still_refuses_the_rest():
     require_ideal_sonar(cluttered(BLOCKS, 0), 'batch')
     base = find_scenario('appendix_a')
+    require_ideal_sonar(load_scenario(base, {'sonar': {'latency': 0.125}}), 'batch')
     refused = [
-        (load_scenario(base, {'sonar': {'latency': 0.125}}), 'sonar.latency'),
         (load_scenario(find_scenario('crossing_contact')), r'obstacles\[\d+\]\.(velocity|track)'),
         (load_scenario(base, {'autopilot': {'range_rate': {'enabled': True}}}),
          'autopilot.range_rate.enabled'),
@@ -194,3 +194,18 @@ def test_remus_sim_batch_sweeps_a_detection_parameter_with_the_realistic_sonar(t
     assert code == 0, capsys.readouterr().err
     lines = out.read_text().splitlines()
     assert len(lines) == 5 and 'detection_threshold' in lines[0]
+
+
+@pytest.mark.parametrize('latency, ping_period', [(0.25, 0.0), (0.3, 0.25)])
+def test_batch_rows_equal_the_runner_with_a_sonar_latency(latency, ping_period):
+    """The latency's batch twin (a DelayLine of each ping's avoidance output, keyed on the step,
+    its runs dropped with the fleet's: remus_sonar.latency.take_runs) against the runner's line
+    of contacts; two scenarios of different lengths, so the fleet is compacted mid-run."""
+    over = {'sonar': {'latency': latency, 'ping_period': ping_period}}
+    scenarios = [load_scenario(find_scenario(n), over) for n in ('appendix_a', 'multiple_single_points')]
+    logs = assert_same_runs(scenarios)
+    plain = run(compile_scenario(load_scenario(find_scenario('appendix_a'),
+                                               {'sonar': {'ping_period': ping_period}})))
+    assert logs[0].data.shape != plain.data.shape or not np.array_equal(logs[0].data, plain.data)
+    noisy = cluttered(BLOCKS, 3)  # and with every realism effect on
+    assert_same_runs([dataclasses.replace(noisy, sonar=dataclasses.replace(noisy.sonar, latency=latency))])

@@ -30,6 +30,7 @@ from remus_dynamics.batch import BatchState, BatchSteering, BatchZoh, make_batch
 from remus_msgs_py.draws import seed_keys
 from remus_sonar.batch import PairContacts, batch_ping, batch_ping_real
 from remus_sonar.batch_realism import BatchRealism, PoissonTable, poisson_table
+from remus_sonar.latency import DelayLine, delivered, sent, take_runs
 
 from ..batch_metrics import RunningMetrics, accumulate, pair_contacts, sample_clearance
 from ..runner import COLUMNS
@@ -122,6 +123,9 @@ def simulate_fleet(fleet: Fleet, *, margin: float = 5.0, record: bool = False,
     next_ping = 0.0
     rows: list[tuple[npt.NDArray[np.intp], FloatArray]] = []
     margin2 = margin * margin
+    # the sonar's latency: a ping's avoidance output (a function of its contacts alone) reaches
+    # the autopilot latency_steps later, as the runner's DelayLine delivers the contacts
+    line = DelayLine(st.latency_steps) if st.latency_steps else None
     for i in range(st.steps + 1):
         t = i * st.dt
         moved2 = (x['north'] - x['cull_north']) ** 2 + (x['east'] - x['cull_east']) ** 2
@@ -139,11 +143,17 @@ def simulate_fleet(fleet: Fleet, *, margin: float = 5.0, record: bool = False,
                                quantise_bearing=st.quantise_bearing)
                     if laws.realism is None else _ping_real(st, laws, i, x, p, pairs, dn, de,
                                                             dist2))
-            x['psi_oa'], x['in_window'] = batch_avoidance_term(
+            avoid = batch_avoidance_term(
                 laws.avoidance, len(x['north']), seen.run, seen.range, seen.bearing,
                 inclusive=st.threshold_inclusive,
                 appendix_increase_weight=st.appendix_increase_weight)
+            if line is None:
+                x['psi_oa'], x['in_window'] = avoid
+            else:
+                line = sent(line, i, avoid)
             next_ping = t + st.ping_period
+        if line is not None:
+            line, (x['psi_oa'], x['in_window']) = delivered(line, i, (x['psi_oa'], x['in_window']))
         cte, err, rudder, reached = _autopilot(st, x, p, laws)
         running = x['running']
         last = reached & (x['j'] == legs - 1)
@@ -178,6 +188,8 @@ def simulate_fleet(fleet: Fleet, *, margin: float = 5.0, record: bool = False,
             met = met.take(keep)
             laws = _laws(st, p)
             pairs = None
+            if line is not None:
+                line = take_runs(line, keep)
     return out.result(_assemble(rows, n) if record else None)
 
 

@@ -19,6 +19,7 @@ import numpy.typing as npt
 from remus_dynamics.batch import pack_zoh
 from remus_dynamics.integrators import ExactStepper
 from remus_sonar.batch_realism import BatchRealism, RealismSwitches, realism_numbers, switches_of
+from remus_sonar.latency import latency_steps
 
 from ..runner import Simulation
 
@@ -45,6 +46,8 @@ class Structure(NamedTuple):
     appendix_increase_weight: bool
     realism: RealismSwitches | None = None
     """The realistic sonar's blocks (:mod:`remus_sonar.batch_realism`); None: the ideal one."""
+    latency_steps: int = 0
+    """The sonar's latency in whole steps (:func:`remus_sonar.latency.latency_steps`); 0: none."""
 
 
 def structure_of(sim: Simulation) -> Structure:
@@ -54,7 +57,8 @@ def structure_of(sim: Simulation) -> Structure:
                      ap.heading_wrap, sonar.apply_field_of_view, sonar.wrap_bearing,
                      sonar.range_resolution > 0.0, sonar.bearing_resolution > 0.0,
                      sonar.ping_period, ap.avoidance.inclusive,
-                     ap.avoidance.appendix_increase_weight, switches_of(sonar.realism))
+                     ap.avoidance.appendix_increase_weight, switches_of(sonar.realism),
+                     latency_steps(sim.scenario.sonar.latency, sim.dt))
 
 
 @dataclass(frozen=True)
