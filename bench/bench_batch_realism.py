@@ -15,7 +15,8 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import os
-import time
+import sys
+from pathlib import Path
 
 from remus_mission.analysis.batch_core import simulate_fleet
 from remus_mission.analysis.fields import FieldSpec, random_field, run_generator
@@ -25,7 +26,9 @@ from remus_mission.runner import compile_scenario
 from remus_mission.scenario import find_scenario, load_scenario
 from remus_sonar.sonar import Sonar
 
-EFFECTS = ('occlusion', 'detection', 'measurement', 'clutter')
+sys.path.insert(0, str(Path(__file__).parent))
+from bench_realism import best_cpu, cases, print_ratios  # noqa: E402  (the same cases and timing)
+
 
 
 def fleet_of(name: str, sonar: dict[str, object], runs: int) -> Fleet:
@@ -49,25 +52,12 @@ def main() -> None:
     parser.add_argument('--repeat', type=int, default=3)
     parser.add_argument('--scenario', default='appendix_a')
     args = parser.parse_args()
-    cases: dict[str, dict[str, object]] = {'ideal': {}}
-    cases.update({e: {e: {'enabled': True}} for e in EFFECTS})
-    cases['all four'] = {e: {'enabled': True} for e in EFFECTS}
-    fleets = {k: fleet_of(args.scenario, v, args.runs) for k, v in cases.items()}
-    best = {k: float('inf') for k in fleets}
-    steps = {}
-    for _ in range(args.repeat):
-        for k, fleet in fleets.items():
-            t0 = time.process_time()
-            res = simulate_fleet(fleet)
-            best[k] = min(best[k], time.process_time() - t0)
-            steps[k] = int(res.steps.sum())
-    base = steps['ideal'] / best['ideal']
+    fleets = {k: fleet_of(args.scenario, v, args.runs) for k, v in cases(args.scenario).items()}
+    best, steps = best_cpu({k: (lambda f=f: int(simulate_fleet(f).steps.sum()))
+                            for k, f in fleets.items()}, args.repeat)
     print(f'{args.scenario}, fleet of {args.runs} random fields ({FieldSpec().describe()}), '
           f'best of {args.repeat} (process CPU time), load average {os.getloadavg()[0]:.2f}')
-    print(f"{'sonar':12s} {'v-steps':>9s} {'v-steps/s':>10s} {'/ ideal':>8s}")
-    for k in fleets:
-        rate = steps[k] / best[k]
-        print(f'{k:12s} {steps[k]:9d} {rate:10.0f} {rate / base:8.2f}')
+    print_ratios(best, steps, 'v-steps')
 
 
 if __name__ == '__main__':

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from typing import Callable
 
 from remus_mission.runner import compile_scenario, run
 from remus_mission.scenario import find_scenario, load_scenario
@@ -27,6 +28,28 @@ def cases(name: str) -> dict[str, dict[str, object]]:
     return out
 
 
+def best_cpu(jobs: dict[str, Callable[[], int]], repeat: int) -> tuple[dict[str, float], dict[str, int]]:
+    """Each job's best process CPU time of ``repeat`` interleaved rounds (every case sees the
+    same machine) and the steps it returned."""
+    best = {k: float('inf') for k in jobs}
+    steps: dict[str, int] = {}
+    for _ in range(repeat):
+        for k, job in jobs.items():
+            t0 = time.process_time()
+            steps[k] = job()
+            best[k] = min(best[k], time.process_time() - t0)
+    return best, steps
+
+
+def print_ratios(best: dict[str, float], steps: dict[str, int], unit: str = 'steps') -> None:
+    """One line per case: its steps, steps per CPU second and the ratio to ``ideal``'s."""
+    base = steps['ideal'] / best['ideal']
+    print(f"{'sonar':12s} {unit:>9s} {unit + '/s':>11s} {'/ ideal':>8s}")
+    for k in best:
+        rate = steps[k] / best[k]
+        print(f'{k:12s} {steps[k]:9d} {rate:11.0f} {rate / base:8.2f}')
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split('\n')[0])
     parser.add_argument('--repeat', type=int, default=5)
@@ -34,20 +57,10 @@ def main() -> None:
     args = parser.parse_args()
     sims = {k: compile_scenario(load_scenario(find_scenario(args.scenario), {'sonar': v} if v else None))
             for k, v in cases(args.scenario).items()}
-    best = {k: float('inf') for k in sims}
-    steps = {}
-    for _ in range(args.repeat):
-        for k, sim in sims.items():
-            t0 = time.process_time()
-            log = run(sim)
-            best[k] = min(best[k], time.process_time() - t0)
-            steps[k] = len(log.data)
-    base = steps['ideal'] / best['ideal']
+    best, steps = best_cpu({k: (lambda sim=sim: len(run(sim).data)) for k, sim in sims.items()},
+                           args.repeat)
     print(f'{args.scenario}, best of {args.repeat} (process CPU time)')
-    print(f"{'sonar':12s} {'steps':>6s} {'steps/s':>9s} {'/ ideal':>8s}")
-    for k in sims:
-        rate = steps[k] / best[k]
-        print(f'{k:12s} {steps[k]:6d} {rate:9.0f} {rate / base:8.2f}')
+    print_ratios(best, steps)
 
 
 if __name__ == '__main__':
