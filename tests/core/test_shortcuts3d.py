@@ -4,21 +4,11 @@ import dataclasses
 
 import numpy as np
 import pytest
-import yaml
 
 from remus_mission.runner3d import compile_scenario3d, run3d
-from remus_mission.scenario import find_scenario, scenario_from_mapping
 from remus_sonar.fan3d import ping_3d
 from remus_sonar.world import FlatSeabed, PlaneSeabed
-
-
-def vertical_twin(name, mode, depth=5.0, seabed=200.0):
-    data = yaml.safe_load(find_scenario(name).read_text())
-    data['mode'] = mode
-    return scenario_from_mapping(dict(
-        data, vertical=True, start=dict(data['start'], depth=depth), seabed={'flat': seabed},
-        autopilot={**data.get('autopilot', {}), 'depth': {'enabled': True, 'depth': depth}},
-        sonar={**data.get('sonar', {}), 'fan3d': {'enabled': True}}), f'{name} made vertical')
+from test_runner3d import vertical_twin  # the planar built-in made 3-D, as there
 
 
 @pytest.mark.parametrize('mode', ['corrected', 'thesis'])
