@@ -101,7 +101,6 @@ class DynamicsNode(Node):
                                                            'navigation'), source, 'navigation')
         if self.nav.enabled and self.p.vertical:
             raise ConfigError(source, 'navigation.enabled', 'the navigation estimate is planar so far')
-        self.speed = vehicle.speed  # the planar model's surge, which the dead reckoning measures
         self.model = linear_steering(vehicle)
         self.current = Current(self.p.current.north, self.p.current.east)
         self.stepper = make_stepper(dyn.integrator, self.model, self.p.dt, substeps=dyn.substeps,
@@ -358,7 +357,7 @@ class DynamicsNode(Node):
         if self.nav_pub is not None:
             step = self.step + 1
             self.est = advance_estimate(self.nav, self.est, self.p.seed, step, step * self.p.dt,
-                                        self.p.dt, before.psi, self.speed, before.v, self.x.north,
+                                        self.p.dt, before.psi, self.model.speed, before.v, self.x.north,
                                         self.x.east)
 
     def applied(self, delta: float) -> float:

@@ -65,23 +65,25 @@ def summarize3d(s: Scenario, log: RunLog) -> RunMetrics3D:
 
 
 def summarize_columns(s: Scenario, cols: dict[str, npt.NDArray[np.float64]],
-                      reached: Sequence[tuple[int, float]], completed: bool) -> RunMetrics:
+                      reached: Sequence[tuple[int, float]], completed: bool,
+                      believed: npt.NDArray[np.float64] | None = None) -> RunMetrics:
     """Metrics of a run given as named columns (from a log, a CSV or a bag); with the
     navigation estimate, its error, the estimate rebuilt from the truth the columns hold
-    (:func:`remus_dynamics.navigation.estimate_track`)."""
+    (:func:`remus_dynamics.navigation.estimate_track`) unless the run gave it (``believed``)."""
     m = compute_metrics(metrics_track(s), cols['t'], cols['north'], cols['east'], cols['psi'],
                         cols['rudder'], cols['psi_oa'], cols['waypoint'], reached, completed)
     if not s.navigation.enabled:
         return m
-    believed = estimate_track(s.navigation, s.seed, s.dt, s.vehicle.speed, cols['north'],
-                              cols['east'], cols['psi'], cols['v'])
+    if believed is None:
+        believed = estimate_track(s.navigation, s.seed, s.dt, s.vehicle.speed, cols['north'],
+                                  cols['east'], cols['psi'], cols['v'])
     return replace(m, navigation_error=navigation_error(cols['north'], cols['east'], believed))
 
 
 def summarize(s: Scenario, log: RunLog) -> RunMetrics:
     """Metrics of an in-process run."""
     cols = {name: log.data[:, i] for i, name in enumerate(COLUMNS)}
-    return summarize_columns(s, cols, log.reached, log.completed)
+    return summarize_columns(s, cols, log.reached, log.completed, log.estimate)
 
 
 def write_csv(path: Path, data: npt.NDArray[np.float64], columns: Sequence[str] = COLUMNS) -> None:
